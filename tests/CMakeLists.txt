@@ -9,6 +9,9 @@ target_link_libraries(vlrr_dds_peer PRIVATE vlrr_warnings vlrr_dds)
 set_target_properties(vlrr_dds_peer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
 vlrr_add_test(test_dds_types SOURCES dds_types_test.cpp DEPS vlrr_dds vlrr_test_support)
+# In-process flights through the safety monitor with a loaded machine's faults injected.
+vlrr_add_test(test_fault_flight SOURCES fault_flight_test.cpp DEPS vlrr_safety vlrr_nmpc vlrr_test_support
+              TIMEOUT 300)
 vlrr_add_test(test_dds_process SOURCES dds_process_test.cpp DEPS vlrr_dds vlrr_test_support TIMEOUT 300)
 target_compile_definitions(test_dds_process PRIVATE VLRR_DDS_PEER="$<TARGET_FILE:vlrr_dds_peer>")
 add_dependencies(test_dds_process vlrr vlrr_dds_peer)

@@ -17,7 +17,7 @@
 #include "participants/common/scene.hpp"
 #include "participants/nmpc/core/controller.hpp"
 #include "participants/nmpc/core/lockstep.hpp"
-#include "participants/safety_monitor/core/monitor.hpp"
+#include "participants/safety_monitor/core/gated_flight.hpp"
 
 namespace vlrr::benchmission {
 
@@ -30,59 +30,40 @@ std::unique_ptr<control::Controller> make_controller(const std::string& name, co
   throw ConfigError("bench mission: unknown controller '" + name + "' (nmpc, nmpc-paper, autopilot)");
 }
 
-// One flight: controller -> safety monitor -> plant at 100 Hz.
-nlohmann::json fly(const Scene& scene, const std::string& name, std::uint64_t seed, double timeout_s) {
+// One flight: controller -> safety monitor -> plant (safety::fly_gated, with the options'
+// link faults).
+nlohmann::json fly(const Scene& scene, const std::string& name, const Options& o, std::uint64_t fault_seed) {
   const models::VehicleParams vp;
   auto ctl = make_controller(name, vp);
   const control::Mission mission = nmpc::mission_from_scene(scene);
   safety::SafetyParams sp;
   sp.geofence_min_m = {scene.arena.x[0], scene.arena.y[0], scene.arena.z[0]};
   sp.geofence_max_m = {scene.arena.x[1], scene.arena.y[1], scene.arena.z[1]};
-  safety::SafetyMonitor monitor(sp, vp);
-  monitor.set_mission(mission);
-  models::Plant plant(models::PlantParams{}, vp, seed);
-  plant.set_obstacles(nmpc::cylinders(mission));
-  plant.reset(nmpc::start_state(scene));
-  ctl->set_mission(mission, plant.state());
-  const double period = 0.01;
-  const long ticks = static_cast<long>(std::ceil(timeout_s / period));
-  double done_at = -1;
-  int keep_out_entries = 0;
-  bool in_keep_out = false;
-  std::map<std::string, int> reasons;  // veto reasons -> ticks
-  for (long i = 0; i < ticks; ++i) {
-    const double t = static_cast<double>(i) * period;
-    const models::State x = plant.state();
-    const models::Input u_prop = ctl->update(t, x);
-    monitor.on_odometry({t, x});
-    monitor.on_proposal({t, static_cast<std::uint64_t>(i), u_prop});
-    monitor.on_predicted_path(ctl->predicted_path());
-    const safety::TickOutput out = monitor.tick(t);
-    if (!out.from_proposal && out.reasons != 0) ++reasons[safety::reason_text(out.reasons)];
-    const bool inside = monitor.rules().in_keep_out(x.segment<3>(models::kP));  // the monitor's own keep-out
-    if (inside && !in_keep_out) ++keep_out_entries;
-    in_keep_out = inside;
-    if (ctl->sequencer().complete()) {
-      done_at = t;
-      break;
-    }
-    plant.step(out.u_N, period);
-  }
+  safety::GatedOptions go;
+  go.timeout_s = o.timeout_s;
+  go.plant_seed = o.seed;
+  if (o.faults == "loaded") go.faults = safety::loaded_machine_faults(fault_seed);
+  const safety::GatedResult g = safety::fly_gated(*ctl, mission, nmpc::start_state(scene), vp, sp, go);
   nlohmann::json r;
   r["scene"] = scene.name;
   r["controller"] = name;
+  r["faults"] = o.faults;
+  r["fault_seed"] = fault_seed;
   r["perception_s"] = 0.0;
-  r["completed"] = done_at >= 0;
-  r["flight_s"] = done_at >= 0 ? done_at : timeout_s;
-  r["total_s"] = r["flight_s"];
-  r["targets_reached"] = ctl->sequencer().reached();
-  r["targets_total"] = static_cast<int>(mission.targets_W.size());
-  const double mc = plant.min_clearance_m();
-  r["min_clearance_m"] = std::isfinite(mc) ? mc : -1.0;
-  r["collisions"] = plant.collisions();
-  r["keep_out_entries"] = keep_out_entries;
-  r["vetoes"] = monitor.counters().vetoed;
-  r["veto_reasons"] = reasons;
+  r["completed"] = g.completed;
+  r["flight_s"] = g.flight_s;
+  r["total_s"] = g.flight_s;
+  r["targets_reached"] = g.targets_reached;
+  r["targets_total"] = g.targets_total;
+  r["min_clearance_m"] = std::isfinite(g.min_clearance_m) ? g.min_clearance_m : -1.0;
+  r["collisions"] = g.collisions;
+  r["keep_out_entries"] = g.keep_out_entries;
+  r["vetoes"] = g.vetoes;
+  r["veto_reasons"] = g.veto_reasons;
+  r["brake_episodes"] = g.brake_episodes;
+  r["max_brake_climb_m"] = g.max_brake_climb_m;
+  r["max_z_m"] = g.max_z_m;
+  r["motor_cuts"] = g.motor_cuts;
   return r;
 }
 
@@ -100,13 +81,16 @@ nlohmann::json run(const Options& o) {
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& s : scenes) {
     for (const auto& c : o.controllers) {
-      nlohmann::json r = fly(s, c, o.seed, o.timeout_s);
-      if (o.progress)
-        std::fprintf(stderr, "%-10s %-11s %s %6.2f s, clearance %.3f m, collisions %d, vetoes %llu %s\n",
-                     s.name.c_str(), c.c_str(), r["completed"].get<bool>() ? "done" : "FAIL",
-                     r["flight_s"].get<double>(), r["min_clearance_m"].get<double>(), r["collisions"].get<int>(),
-                     static_cast<unsigned long long>(r["vetoes"].get<std::uint64_t>()), r["veto_reasons"].dump().c_str());
-      rows.push_back(r);
+      for (int k = 0; k < std::max(1, o.repeats); ++k) {
+        nlohmann::json r = fly(s, c, o, o.seed + static_cast<std::uint64_t>(k));
+        if (o.progress)
+          std::fprintf(stderr, "%-10s %-11s %s %6.2f s, clearance %.3f m, collisions %d, vetoes %llu, climb %.2f m %s\n",
+                       s.name.c_str(), c.c_str(), r["completed"].get<bool>() ? "done" : "FAIL",
+                       r["flight_s"].get<double>(), r["min_clearance_m"].get<double>(), r["collisions"].get<int>(),
+                       static_cast<unsigned long long>(r["vetoes"].get<std::uint64_t>()),
+                       r["max_brake_climb_m"].get<double>(), r["veto_reasons"].dump().c_str());
+        rows.push_back(r);
+      }
     }
   }
   // Summary per controller.
@@ -116,6 +100,7 @@ nlohmann::json run(const Options& o) {
   nlohmann::json summary = nlohmann::json::array();
   for (const auto& c : o.controllers) {
     int n = 0, ok = 0, col = 0, ko = 0;
+    double climb = 0;
     std::uint64_t vetoes = 0;
     double t_sum = 0, clear = std::numeric_limits<double>::infinity(), ratio_sum = 0;
     int ratio_n = 0;
@@ -124,6 +109,7 @@ nlohmann::json run(const Options& o) {
       ++n;
       col += r["collisions"].get<int>();
       ko += r["keep_out_entries"].get<int>();
+      climb = std::max(climb, r["max_brake_climb_m"].get<double>());
       vetoes += r["vetoes"].get<std::uint64_t>();
       if (r["min_clearance_m"].get<double>() >= 0) clear = std::min(clear, r["min_clearance_m"].get<double>());
       if (!r["completed"].get<bool>()) continue;
@@ -144,6 +130,7 @@ nlohmann::json run(const Options& o) {
     s["collisions"] = col;
     s["keep_out_entries"] = ko;
     s["vetoes"] = vetoes;
+    s["max_brake_climb_m"] = climb;
     s["time_ratio_to_autopilot"] = ratio_n > 0 ? ratio_sum / ratio_n : 0.0;
     summary.push_back(s);
   }
@@ -153,19 +140,22 @@ nlohmann::json run(const Options& o) {
 std::string table(const nlohmann::json& j) {
   std::ostringstream o;
   char buf[256];
-  std::snprintf(buf, sizeof buf, "%-10s %-11s %9s %8s %10s %5s %5s %7s\n", "scene", "controller", "flight_s", "targets",
-                "clearance", "coll", "keep", "vetoes");
+  std::snprintf(buf, sizeof buf, "%-10s %-11s %9s %8s %10s %5s %5s %7s %6s\n", "scene", "controller", "flight_s",
+                "targets", "clearance", "coll", "keep", "vetoes", "climb");
   o << buf;
   for (const auto& r : j["rows"]) {
-    std::snprintf(buf, sizeof buf, "%-10s %-11s %9.2f %4d/%-3d %10.3f %5d %5d %7llu%s\n",
+    std::snprintf(buf, sizeof buf, "%-10s %-11s %9.2f %4d/%-3d %10.3f %5d %5d %7llu %6.2f%s\n",
                   r["scene"].get<std::string>().c_str(), r["controller"].get<std::string>().c_str(),
                   r["flight_s"].get<double>(), r["targets_reached"].get<int>(), r["targets_total"].get<int>(),
                   r["min_clearance_m"].get<double>(), r["collisions"].get<int>(), r["keep_out_entries"].get<int>(),
-                  static_cast<unsigned long long>(r["vetoes"].get<std::uint64_t>()),
+                  static_cast<unsigned long long>(r["vetoes"].get<std::uint64_t>()), r["max_brake_climb_m"].get<double>(),
                   r["completed"].get<bool>() ? "" : "  NOT COMPLETED");
     o << buf;
   }
-  o << "\nsummary (acceptance 0.15 m; plant with drag, motor lag, noise; safety monitor in the loop)\n";
+  o << "\nsummary (acceptance 0.15 m; plant with drag, motor lag, noise; safety monitor in the loop";
+  if (!j["rows"].empty() && j["rows"][0].value("faults", "none") != "none")
+    o << "; faults " << j["rows"][0]["faults"].get<std::string>();
+  o << ")\n";
   std::snprintf(buf, sizeof buf, "%-11s %7s %8s %10s %10s %5s %5s %7s %9s\n", "controller", "flights", "success",
                 "mean_s", "clearance", "coll", "keep", "vetoes", "ratio_ap");
   o << buf;
@@ -196,6 +186,10 @@ void add_bench_mission_command(CLI::App* bench, Context& ctx) {
   cmd->add_option("--random", o->random, "plus this many random scenes");
   cmd->add_option("--seed", o->seed, "seed of the random scenes and the plant noise");
   cmd->add_option("--timeout", o->timeout_s, "per flight [s]");
+  cmd->add_option("--faults", o->faults, "none, or loaded: the late odometry, slow answers and stalls of a loaded machine")
+      ->check(CLI::IsMember({"none", "loaded"}));
+  cmd->add_option("--repeats", o->repeats, "flights per scene and controller (fault seeds seed, seed+1, ...)")
+      ->check(CLI::Range(1, 10000));
   cmd->add_option("--controllers", o->controllers, "subset of: nmpc nmpc-paper autopilot");
   cmd->add_flag("--json", *json, "one JSON object on stdout");
   cmd->callback([&ctx, o, json] {

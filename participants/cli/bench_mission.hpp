@@ -26,6 +26,8 @@ struct Options {
   double timeout_s = 30.0;          // [s] per flight
   std::vector<std::string> controllers{"nmpc", "nmpc-paper", "autopilot"};
   bool progress = true;             // a line per flight on stderr
+  std::string faults = "none";      // none | loaded (safety::loaded_machine_faults)
+  int repeats = 1;                  // flights per scene and controller, fault seeds seed, seed+1, ...
 };
 
 // Throws ConfigError for a bad scene file or an unknown controller name.

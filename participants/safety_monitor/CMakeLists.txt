@@ -5,6 +5,7 @@ vlrr_add_library(vlrr_safety
   SOURCES
     core/rules.cpp
     core/monitor.cpp
+    core/gated_flight.cpp
   DEPS vlrr_autopilot vlrr_control vlrr_models)
 
 vlrr_add_test(test_safety

@@ -222,7 +222,13 @@ CascadeOutput Cascade::update(double dt_s, const models::State& x, const Setpoin
   // --- attitude
   const Eigen::Quaterniond q_sp = attitude_from_thrust(F, sp.yaw_rad);
   out.q_sp = Eigen::Vector4d(q_sp.w(), q_sp.x(), q_sp.y(), q_sp.z());
-  const double collective = F.norm();
+  // Collective: the thrust vector's length, but never more than the vertical setpoint needs
+  // at the attitude the vehicle has now. While the attitude is still turning (a brake out of
+  // a steep dive turns through the vertical), the full length along a body z nearer the
+  // vertical than F would climb: an NMPC flight braked at 60° tilt rose 0.3-0.5 m.
+  const double b3_z = (q * Eigen::Vector3d::UnitZ()).z();
+  double collective = F.norm();
+  if (b3_z > 1e-3) collective = std::clamp(F.z() / b3_z, T_min, collective);
   out.w_sp_B = attitude_rates(q, q_sp);
 
   // --- rates -> torques -> mixer

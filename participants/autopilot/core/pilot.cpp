@@ -16,6 +16,7 @@ const char* mode_name(Mode m) {
     case Mode::kLand: return "land";
     case Mode::kLanded: return "landed";
     case Mode::kFollow: return "follow";
+    case Mode::kBrake: return "brake";
   }
   return "?";
 }
@@ -40,6 +41,17 @@ void Pilot::hold(const Eigen::Vector3d& p_W, const models::State& x, const Smoot
   hold_p_ = p_W.allFinite() ? p_W : Eigen::Vector3d(x.segment<3>(kP));
   yaw_sp_ = yaw_of_state(x);
   mode_ = Mode::kHold;
+}
+
+void Pilot::brake(const models::State& x, const SmoothingLimits& limits, HoldPointFn hold_point_of) {
+  cascade_.reset(x);  // the smoother starts from the vehicle's velocity (bumpless brake)
+  cascade_.set_smoothing(limits);
+  hold_point_of_ = std::move(hold_point_of);
+  const Eigen::Vector3d p = x.segment<3>(kP);
+  hold_p_ = hold_point_of_ ? hold_point_of_(p) : p;
+  if (!hold_p_.allFinite()) hold_p_ = p;
+  yaw_sp_ = yaw_of_state(x);
+  mode_ = Mode::kBrake;
 }
 
 void Pilot::land(const models::State& x) {
@@ -92,6 +104,20 @@ models::Input Pilot::update(double t_s, const models::State& x) {
     case Mode::kLanded:
       cascade_.reset(x);
       return off;
+    case Mode::kBrake:
+      if (x.segment<2>(kV).norm() > p_.brake_stop_speed_mps) {
+        sp.p_W = Eigen::Vector3d(kNaN, kNaN, hold_p_.z());
+        sp.v_W = Eigen::Vector3d::Zero();
+        sp.smooth = true;
+        break;
+      }
+      {  // stopped: hover here (or where hold_point_of says), bumpless (the smoother goes on)
+        const Eigen::Vector3d p(x[kP], x[kP + 1], hold_p_.z());
+        const Eigen::Vector3d h = hold_point_of_ ? hold_point_of_(p) : p;
+        hold_p_ = h.allFinite() ? h : p;
+        mode_ = Mode::kHold;
+      }
+      [[fallthrough]];
     case Mode::kHold:
       sp.p_W = hold_p_;
       sp.smooth = true;

@@ -6,6 +6,10 @@
 //   kHold    "go to point and hover": a position setpoint with zero velocity; the velocity
 //            setpoint is jerk-limited from the vehicle's velocity (brake), with the limits
 //            given at entry
+//   kBrake   "stop, then hover where stopped": horizontal velocity setpoint zero (jerk-
+//            limited from the vehicle's, with the limits given at entry), altitude held;
+//            once the horizontal speed is below brake_stop_speed_mps, kHold at
+//            hold_point_of(the position there) — no pull-back to where the brake began
 //   kLand    "descend and land": horizontal position held where the mode was entered,
 //            vertical velocity −land_speed; landed (near the floor, slow, for landed_time_s)
 //            -> motors cut, mode kLanded
@@ -19,6 +23,7 @@
 
 #include <Eigen/Core>
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -31,7 +36,7 @@
 
 namespace vlrr::autopilot {
 
-enum class Mode { kIdle, kHold, kLand, kLanded, kFollow };
+enum class Mode { kIdle, kHold, kLand, kLanded, kFollow, kBrake };
 const char* mode_name(Mode m);
 
 struct PilotParams {
@@ -39,9 +44,11 @@ struct PilotParams {
   TrajectoryParams trajectory;
   LandParams land;
   SmoothingLimits hold_smoothing;  // MPC_ACC_HOR / MPC_ACC_*_MAX / MPC_JERK_AUTO
+  double brake_stop_speed_mps = 0.2;  // [m/s] kBrake turns into kHold below this horizontal speed
   template <class V>
   void visit(V& v) {
     v("cascade", cascade);
+    v("brake_stop_speed_mps", brake_stop_speed_mps, greater_than(0.0));
     v("trajectory", trajectory);
     v("land", land);
     v("hold_smoothing", hold_smoothing);
@@ -61,6 +68,10 @@ class Pilot {
   // Go to p_W and hover there; yaw held at the current heading.
   void hold(const Eigen::Vector3d& p_W, const models::State& x);
   void hold(const Eigen::Vector3d& p_W, const models::State& x, const SmoothingLimits& limits);
+  // Brake to a stop at `limits` holding the altitude of hold_point_of(position now), then
+  // hold at hold_point_of(the stopping position) (identity if empty).
+  using HoldPointFn = std::function<Eigen::Vector3d(const Eigen::Vector3d&)>;
+  void brake(const models::State& x, const SmoothingLimits& limits, HoldPointFn hold_point_of = {});
   // Descend where the vehicle is and cut the motors on the floor.
   void land(const models::State& x);
   // Fly the waypoints in order from x's position (the first leg starts there).
@@ -92,6 +103,7 @@ class Pilot {
   Cascade cascade_;
   Mode mode_ = Mode::kIdle;
   Eigen::Vector3d hold_p_ = Eigen::Vector3d::Zero();
+  HoldPointFn hold_point_of_;
   double yaw_sp_ = 0.0;
   double t_prev_ = 0.0;
   bool have_t_ = false;

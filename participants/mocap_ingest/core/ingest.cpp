@@ -1,5 +1,7 @@
 #include "participants/mocap_ingest/core/ingest.hpp"
 
+#include <algorithm>
+
 #include "participants/mocap_ingest/core/natnet.hpp"
 #include "participants/mocap_ingest/core/vicon.hpp"
 
@@ -34,7 +36,43 @@ double MocapIngest::sample_time(std::uint32_t frame_number, const std::optional<
     return static_cast<double>(frames_since_base_) / cfg_.stream_rate_hz;
   }
   if (source_time_s) return *source_time_s;
-  return t_receive_s;
+  return auto_rate_time(frame_number, t_receive_s, resync);
+}
+
+// Rate unknown and no source timestamp (Vicon's datastream carries none): the frame rate is
+// measured as frames per second of receive time since the stream (re)started — over a long
+// window a late or bunched datagram moves it by a few parts per thousand — and the estimator
+// advances by Δframes / that rate. Receive times alone fail under CPU load: datagrams that
+// queued in the socket while the process was not scheduled arrive together, dt → 0, and a
+// millimetre of noise over 0.1 ms is a velocity of 10 m/s (seen: 800 m/s and 300 rad/s in a
+// loaded mission, and the fallback flipped the vehicle on it). Frozen after
+// kRateWindowS; kept across resyncs (the camera rate does not change).
+double MocapIngest::auto_rate_time(std::uint32_t frame_number, double t_receive_s, bool resync) {
+  constexpr double kMinWindowS = 0.05, kRateWindowS = 2.0;
+  constexpr int kMinFrames = 5;
+  if (!have_base_ || resync) {
+    have_base_ = true;
+    base_frame_ = frame_number;
+    frames_since_base_ = 0;
+    base_receive_s_ = t_receive_s;
+    last_frame_ = frame_number;
+    auto_t_s_ = t_receive_s;
+    return auto_t_s_;
+  }
+  const std::int32_t df = static_cast<std::int32_t>(frame_number - last_frame_);
+  frames_since_base_ += df;
+  last_frame_ = frame_number;
+  const double window = t_receive_s - base_receive_s_;
+  if (!rate_frozen_ && window >= kMinWindowS && frames_since_base_ >= kMinFrames) {
+    measured_rate_hz_ = static_cast<double>(frames_since_base_) / window;
+    if (window >= kRateWindowS) rate_frozen_ = true;
+  }
+  if (measured_rate_hz_ > 0) {
+    auto_t_s_ += df / measured_rate_hz_;
+  } else {
+    auto_t_s_ = std::max(auto_t_s_, t_receive_s);  // the first few frames: receive time
+  }
+  return auto_t_s_;
 }
 
 bool MocapIngest::on_datagram(const std::uint8_t* data, std::size_t size, double t_receive_s) {

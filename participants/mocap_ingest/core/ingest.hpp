@@ -11,7 +11,8 @@
 //          (missing / occluded bodies counted, not published) -> time base -> StateEstimator.
 // Time base for the estimator: frame number / stream_rate_hz when the rate is configured
 // (jitter-free, a missing frame gives twice the dt); else the NatNet trailer timestamp when
-// present; else the receive time.
+// present; else frame number / the frame rate measured from frame numbers over receive time
+// (measured_rate_hz(); receive times for the first few frames only).
 #pragma once
 
 #include "participants/mocap_ingest/core/estimator.hpp"
@@ -48,6 +49,8 @@ class MocapIngest {
   const HealthCounters& counters() const { return health_.counters(); }
   const std::optional<ParseError>& last_error() const { return last_error_; }
   const MocapConfig& config() const { return cfg_; }
+  // [Hz] the frame rate measured when stream_rate_hz is 0 and frames carry no time (0: not yet).
+  double measured_rate_hz() const { return measured_rate_hz_; }
 
  private:
   double sample_time(std::uint32_t frame_number, const std::optional<double>& source_time_s, double t_receive_s,
@@ -65,6 +68,11 @@ class MocapIngest {
   std::uint32_t base_frame_ = 0;
   std::int64_t frames_since_base_ = 0;
   std::uint32_t last_frame_ = 0;
+  double auto_rate_time(std::uint32_t frame_number, double t_receive_s, bool resync);
+  double base_receive_s_ = 0.0;
+  double auto_t_s_ = 0.0;
+  double measured_rate_hz_ = 0.0;
+  bool rate_frozen_ = false;
 };
 
 }  // namespace vlrr::mocap

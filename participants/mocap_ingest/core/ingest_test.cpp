@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 namespace vlrr::mocap {
@@ -142,6 +143,32 @@ TEST(MocapIngest, GivenGarbageTruncatedAndOversizedDatagramsWhenIngestedThenCoun
   ASSERT_TRUE(in.last_error().has_value());
   EXPECT_EQ(in.last_error()->field, "item_count");
   EXPECT_TRUE(feed(in, good, 0.0));  // and a good one still goes through
+}
+
+// GIVEN a Vicon stream (no timestamps) of unknown rate whose datagrams arrive in bursts — a
+// loaded machine: the socket queues frames while the process is not scheduled, then four
+// come within 0.1 ms — WHEN ingested THEN the rate is measured from the frame numbers and
+// velocity and rates stay right. On receive times alone they were off by orders of
+// magnitude (a mission flight saw 800 m/s).
+TEST(MocapIngest, GivenViconBurstsOfUnknownRateWhenIngestedThenRateMeasuredAndVelocityRight) {
+  MocapIngest in(vicon_config(0.0));
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> late(0.0, 0.004);
+  double worst_v = 0, worst_w = 0, late_v = 0, late_w = 0;
+  for (std::uint32_t k = 0; k < 300; ++k) {  // 3 s of a 100 Hz stream
+    // delivered in bursts: frames 4n..4n+3 all at the time of frame 4n+3 (+ jitter, + 0.03 ms each)
+    const double t_rx = 0.01 * (4 * (k / 4) + 3) + late(rng) + 3e-5 * (k % 4);
+    ASSERT_TRUE(feed(in, vicon_frame(k), t_rx)) << k;
+    const double ev = (in.output().state.v_W - kV).norm(), ew = (in.output().state.w_B - kW).norm();
+    if (k >= 100) worst_v = std::max(worst_v, ev), worst_w = std::max(worst_w, ew);  // after 1 s
+    if (k >= 220) late_v = std::max(late_v, ev), late_w = std::max(late_w, ew);      // rate frozen (2 s)
+  }
+  EXPECT_NEAR(in.measured_rate_hz(), 100.0, 0.5);
+  // The rate over 1 s of 40 ms bursts is good to a few percent, over 2 s to under one.
+  EXPECT_LT(worst_v, 0.03 * kV.norm()) << "worst velocity error after 1 s";
+  EXPECT_LT(worst_w, 0.03 * kW.norm()) << "worst rate error after 1 s";
+  EXPECT_LT(late_v, 0.01 * kV.norm()) << "worst velocity error after 2.2 s";
+  EXPECT_LT(late_w, 0.01 * kW.norm()) << "worst rate error after 2.2 s";
 }
 
 TEST(MocapIngest, GivenNatNetStreamWithTrailerTimestampsWhenRateUnknownThenVelocityFromSourceTime) {

@@ -5,7 +5,7 @@
 //   body_id: 1               # NatNet rigid-body streaming id
 //   natnet_major: 4          # NatNet version the server streams (3.0 .. 4.x)
 //   natnet_minor: 1
-//   stream_rate_hz: 0        # 0 = unknown: time from the NatNet timestamp or the receive time
+//   stream_rate_hz: 0        # 0 = unknown: time from the NatNet timestamp, else the rate measured from frame numbers
 //   euler_convention: intrinsic_xyz   # Vicon Euler XYZ reading, see pose.hpp
 //   latency_s: 0.0           # stamp = receive time - latency_s
 //   estimator: {filter: alpha_beta, alpha: 0.6, beta: 0.15, ...}   # estimator.hpp

@@ -96,8 +96,12 @@ BENCHMARK_CAPTURE(warm_solve, default_limited_memory, std::string("default"),
 BENCHMARK_CAPTURE(warm_solve, paper_x0_equality, std::string("paper"),
                   std::string("  solver:\n    initial_state: equality\n"))
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(warm_solve, paper_mc64_off, std::string("paper"),
-                  std::string("  solver:\n    mumps_permuting_scaling: 0\n"))
+BENCHMARK_CAPTURE(warm_solve, paper_mumps, std::string("paper"), std::string("  solver:\n    linear_solver: mumps\n"))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(warm_solve, default_mumps, std::string("default"), std::string("  solver:\n    linear_solver: mumps\n"))
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(warm_solve, paper_mumps_mc64_off, std::string("paper"),
+                  std::string("  solver:\n    linear_solver: mumps\n    mumps_permuting_scaling: 0\n"))
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(warm_solve, paper_primal_only, std::string("paper"),
                   std::string("  solver:\n    warm_start_duals: false\n"))

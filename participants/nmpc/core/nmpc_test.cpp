@@ -240,12 +240,17 @@ TEST_P(NlpDerivatives, GivenRandomPointWithObstaclesWhenJacobianEvaluatedThenMat
     }
   }
   EXPECT_LT(worst, 1e-6) << "row " << worst_r << " column " << worst_c;
-  // The keep-out rows are d² at the nodes: check one value against its definition.
+  // The keep-out rows are d² − (chord factor·dt·|v_xy|)² at the nodes: check one value
+  // against its definition.
   const std::vector<double> gv = g(z_);
   const int k = params_.ocp.keep_out_first_node;
   const double dx = z_[static_cast<std::size_t>(OcpNlp::xi(k) + kP)] - 0.30;
   const double dy = z_[static_cast<std::size_t>(OcpNlp::xi(k) + kP + 1)] - 0.20;
-  EXPECT_NEAR(gv[static_cast<std::size_t>(m - nlp.keep_out_rows())], dx * dx + dy * dy, 1e-12);
+  const double vx = z_[static_cast<std::size_t>(OcpNlp::xi(k) + kV)];
+  const double vy = z_[static_cast<std::size_t>(OcpNlp::xi(k) + kV + 1)];
+  const double c = params_.ocp.keep_out_chord_factor * params_.ocp.dt_s;
+  EXPECT_NEAR(gv[static_cast<std::size_t>(m - nlp.keep_out_rows())], dx * dx + dy * dy - c * c * (vx * vx + vy * vy),
+              1e-12);
 }
 
 TEST_P(NlpDerivatives, GivenRandomPointAndMultipliersWhenHessianEvaluatedThenMatchesDifferencesOfLagrangianGradient) {

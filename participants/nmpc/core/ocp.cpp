@@ -6,6 +6,12 @@
 // (cost and keep-out curvature only) and Ipopt's limited-memory BFGS both make each
 // iteration slightly cheaper but need more iterations from the same warm start; the
 // figures are in bench_nmpc's comparison.
+//
+// Linear solver (SolverParams::linear_solver): "ldl", the in-house LDLᵀ of kkt_ldl.hpp
+// through Ipopt's MA27 interface, is the default: with MUMPS three quarters of a warm solve
+// went into MUMPS (its symbolic analysis is redone on every ReOptimizeTNLP); the scene-1
+// paper flight takes 2.5× less CPU with it, same iterations and flights (bench-nmpc's
+// paper vs paper_mumps, and kkt_ldl_test's MUMPS comparison).
 #include "participants/nmpc/core/ocp.hpp"
 
 #include <IpIpoptApplication.hpp>
@@ -23,6 +29,7 @@
 #include <Eigen/Geometry>
 
 #include "models/cvode.hpp"
+#include "participants/nmpc/core/kkt_ldl.hpp"
 #include "participants/nmpc/core/ocp_nlp.hpp"
 
 namespace vlrr::nmpc {
@@ -123,6 +130,7 @@ void OcpNlp::configure(const OcpWorld& world) {
   hess_exact_ = solver_.hessian == "exact";
   hess_none_ = solver_.hessian == "limited_memory";
   ko_first_ = std::min(ocp_.keep_out_first_node, N_);
+  chord_c2_ = std::pow(ocp_.keep_out_chord_factor * ocp_.dt_s, 2);
 
   obstacles_.clear();
   for (const auto& o : world.obstacles) {
@@ -169,7 +177,7 @@ void OcpNlp::configure(const OcpWorld& world) {
       }
   jac_dyn0_ = equality_x0_ ? kNx : 0;
   jac_ko0_ = jac_dyn0_ + N_ * (static_cast<int>(ab_.size()) + kNx);
-  nnz_jac_ = jac_ko0_ + 2 * n_ko;
+  nnz_jac_ = jac_ko0_ + (chord_c2_ > 0 ? 4 : 2) * n_ko;
   nnz_h_ = hess_none_ ? 0 : N_ * static_cast<int>(hs_.size()) + static_cast<int>(ht_.size());
 
   if (static_cast<int>(ref_.p_W.size()) != N_ + 1) ref_ = Reference::hover_at(x_meas_.segment<3>(kP), N_);
@@ -381,7 +389,8 @@ bool OcpNlp::eval_g(Index, const Number* x, bool, Index, Number* g) {
     for (int k = ko_first_; k <= N_; ++k)
       for (const auto& o : obstacles_) {
         const double dx = x[xi(k) + kP] - o[0], dy = x[xi(k) + kP + 1] - o[1];
-        g[r++] = dx * dx + dy * dy;
+        const double vx = x[xi(k) + kV], vy = x[xi(k) + kV + 1];
+        g[r++] = dx * dx + dy * dy - chord_c2_ * (vx * vx + vy * vy);
       }
   return true;
 }
@@ -416,6 +425,11 @@ bool OcpNlp::eval_jac_g(Index, const Number* x, bool, Index, Index, Index* iRow,
           iRow[e] = r;
           jCol[e] = xi(k) + kP + 1;
           ++e;
+          if (chord_c2_ > 0)
+            for (int i = 0; i < 2; ++i, ++e) {
+              iRow[e] = r;
+              jCol[e] = xi(k) + kV + i;
+            }
         }
     return true;
   }
@@ -439,6 +453,10 @@ bool OcpNlp::eval_jac_g(Index, const Number* x, bool, Index, Index, Index* iRow,
       for (const auto& o : obstacles_) {
         values[e++] = 2.0 * (x[xi(k) + kP] - o[0]);
         values[e++] = 2.0 * (x[xi(k) + kP + 1] - o[1]);
+        if (chord_c2_ > 0) {
+          values[e++] = -2.0 * chord_c2_ * x[xi(k) + kV];
+          values[e++] = -2.0 * chord_c2_ * x[xi(k) + kV + 1];
+        }
       }
   return true;
 }
@@ -491,6 +509,10 @@ bool OcpNlp::eval_h(Index, const Number* x, bool, Number obj_factor, Index, cons
         const int iyy = k < N_ ? hs_at_[kP + 1][kP + 1] : ht_at_[kP + 1][kP + 1];
         vk[ixx] += 2.0 * lambda[r];
         vk[iyy] += 2.0 * lambda[r];
+        if (chord_c2_ > 0) {  // −μ c² |v_xy|²
+          vk[k < N_ ? hs_at_[kV][kV] : ht_at_[kV][kV]] -= 2.0 * chord_c2_ * lambda[r];
+          vk[k < N_ ? hs_at_[kV + 1][kV + 1] : ht_at_[kV + 1][kV + 1]] -= 2.0 * chord_c2_ * lambda[r];
+        }
       }
   return true;
 }
@@ -554,7 +576,16 @@ OcpSolver::OcpSolver(const OcpParams& ocp, const SolverParams& solver, const mod
   auto o = ipopt_->app->Options();
   o->SetIntegerValue("print_level", 0);
   o->SetStringValue("sb", "yes");
-  o->SetStringValue("linear_solver", solver_.linear_solver);
+  if (solver_.linear_solver == "ldl") {
+    register_ldl_as_ipopt_ma27();
+    o->SetStringValue("linear_solver", "ma27");
+    o->SetNumericValue("ma27_pivtol", solver_.ldl_pivtol);
+    o->SetNumericValue("ma27_pivtolmax", std::max(1e-4, solver_.ldl_pivtol));
+    o->SetNumericValue("ma27_la_init_factor", 1.0);   // kkt_ldl asks for what it needs
+    o->SetNumericValue("ma27_liw_init_factor", 1.0);
+  } else {
+    o->SetStringValue("linear_solver", solver_.linear_solver);
+  }
   o->SetIntegerValue("mumps_mem_percent", solver_.mumps_mem_percent);
   o->SetIntegerValue("mumps_permuting_scaling", solver_.mumps_permuting_scaling);
   o->SetIntegerValue("mumps_pivot_order", solver_.mumps_pivot_order);

@@ -99,6 +99,7 @@ class OcpNlp : public Ipopt::TNLP {
   std::vector<std::array<double, 3>> obstacles_;  // x, y, keep-out radius² (vehicle radius and margin in)
   Eigen::Vector3d p_lo_{0, 0, 0}, p_hi_{0, 0, 0};
   int ko_first_ = 1;
+  double chord_c2_ = 0.0;  // (keep_out_chord_factor·dt)²; 0: the keep-out rows see positions only
   // Data.
   models::State x_meas_ = models::hover_state();
   models::Input u_hover_ = models::Input::Zero();

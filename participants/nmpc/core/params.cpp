@@ -60,6 +60,7 @@ NmpcParams default_preset() {
   p.ocp.obstacle_gain = 2.0;
   p.ocp.tilt_max_deg = 65.0;
   p.ocp.rate_max_rps = 12.0;
+  p.ocp.keep_out_chord_factor = 0.5;
   p.solver.mumps_permuting_scaling = 0;
   p.solver.tol = 1e-4;
   p.reference.pass_through = false;

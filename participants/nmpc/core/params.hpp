@@ -40,6 +40,11 @@ struct OcpParams {
   bool keep_out = true;
   double keep_out_margin_m = 0.12;  // [m] above the safety monitor's 0.05: tracking error (drag, lag) stays inside it
   int keep_out_first_node = 1;
+  // Chord-aware keep-out: d² − (keep_out_chord_factor·dt·|v_xy|)² >= r². Two nodes that each
+  // meet it with factor 0.5 keep the straight segment between them (|v|·dt long) outside r
+  // too; nodes-only (0) lets a fast plan cut the keep-out between two nodes (the default
+  // preset at 6 m/s: 5 cm deep, so the monitor vetoed every plan past obstacle 2).
+  double keep_out_chord_factor = 0.0;
 
   // State bounds on nodes 1..N (node 0 is the measured state).
   double min_altitude_m = 0.25;  // [m] above the floor
@@ -64,6 +69,7 @@ struct OcpParams {
     v("keep_out", keep_out);
     v("keep_out_margin_m", keep_out_margin_m, at_least(0.0));
     v("keep_out_first_node", keep_out_first_node, in_range(1, 200));
+    v("keep_out_chord_factor", keep_out_chord_factor, in_range(0.0, 2.0));
     v("min_altitude_m", min_altitude_m, at_least(0.0));
     v("arena_margin_m", arena_margin_m, at_least(0.0));
     v("tilt_max_deg", tilt_max_deg, in_range(1.0, 89.0));
@@ -113,7 +119,10 @@ struct SolverParams {
   int mumps_pivot_order = 7;        // MUMPS ICNTL(7) (Ipopt default 7)
   int mumps_scaling = 77;           // MUMPS ICNTL(8) (Ipopt default 77)
   std::string nlp_scaling = "gradient-based";  // Ipopt nlp_scaling_method
-  std::string linear_solver = "mumps";
+  // ldl: the in-house sparse LDLᵀ of kkt_ldl.hpp (through Ipopt's MA27 interface, which
+  // keeps its analysis across warm solves); mumps: Ipopt's MUMPS (mumps_* below).
+  std::string linear_solver = "ldl";
+  double ldl_pivtol = 1e-8;       // threshold of the LDLᵀ pivot test (Ipopt ma27_pivtol)
 
   template <class V>
   void visit(V& v) {
@@ -140,7 +149,8 @@ struct SolverParams {
     v("mumps_pivot_order", mumps_pivot_order, in_range(0, 7));
     v("mumps_scaling", mumps_scaling, in_range(-2, 77));
     v("nlp_scaling", nlp_scaling, one_of({"none", "gradient-based", "user-scaling", "equilibration-based"}));
-    v("linear_solver", linear_solver);
+    v("linear_solver", linear_solver, one_of({"ldl", "mumps"}));
+    v("ldl_pivtol", ldl_pivtol, in_range(1e-16, 0.5));
   }
 };
 

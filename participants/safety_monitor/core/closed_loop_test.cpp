@@ -121,13 +121,21 @@ TEST(SafetyClosedLoop, GivenControllerStopsMidFlightWhenMonitorTicksThenVehicleB
   loop.controller_stops_s = loop.plant.time_s();
   const double v_at_stop = loop.speed();
   const Eigen::Vector3d p_at_stop = loop.p();
+  const Eigen::Vector3d v_dir = loop.plant.state().segment<3>(kV).normalized();
   loop.run_until(loop.controller_stops_s + 6.0);
   EXPECT_GT(v_at_stop, 0.99);  // it was flying
   EXPECT_EQ(loop.last.state, MonitorState::kBrake);
   EXPECT_TRUE(loop.last.reasons & (kControllerDead | kProposalStale));
   EXPECT_LT(loop.speed(), 0.1);
   EXPECT_LT((loop.p() - loop.monitor.hold_point()).norm(), 0.15);
-  EXPECT_LT((loop.monitor.hold_point() - p_at_stop).norm(), 0.1);  // held where it was (one deadline later)
+  // Held where it stopped: ahead, within the braking distance (the deadline at speed, the
+  // jerk ramp, v²/2a), not pulled back to where the controller stopped.
+  const SafetyParams sp;
+  const double a = sp.brake_acc_mps2, j = sp.brake_jerk_mps3;
+  const double braking = v_at_stop * (sp.proposal_timeout_s + a / j) + v_at_stop * v_at_stop / (2 * a);
+  const Eigen::Vector3d ahead = loop.monitor.hold_point() - p_at_stop;
+  EXPECT_GT(ahead.dot(v_dir), 0.5 * braking) << ahead.transpose();
+  EXPECT_LT(ahead.norm(), braking + 0.1) << ahead.transpose();
   EXPECT_EQ(loop.plant.collisions(), 0);
   std::printf("[safety] controller stopped at %.2f m/s: holds %.3f m from the hold point, speed %.3f m/s\n", v_at_stop,
               (loop.p() - loop.monitor.hold_point()).norm(), loop.speed());

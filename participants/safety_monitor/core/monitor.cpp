@@ -88,14 +88,20 @@ void SafetyMonitor::enter(MonitorState s, double now_s) {
   if (s == MonitorState::kBrake) {
     holding_ = false;  // a new episode: a new safe point
     safe_since_s_.reset();
+    episode_reasons_ = 0;
   }
   state_ = s;
 }
 
 models::Input SafetyMonitor::fallback_hold(double now_s, bool brake, TickOutput& out) {
-  if (!holding_ || fallback_.mode() != autopilot::Mode::kHold) {
-    const autopilot::SmoothingLimits lim = brake ? rules_.brake_limits() : p_.fallback.hold_smoothing;
-    fallback_.hold(rules_.safe_point(x_est_.segment<3>(kP)), x_est_, lim);
+  const bool in_fallback = fallback_.mode() == autopilot::Mode::kHold || fallback_.mode() == autopilot::Mode::kBrake;
+  if (!holding_ || !in_fallback) {
+    // Brake to a stop, then hover at the safe point of where it stopped (the rollout's
+    // recovery exactly); without a brake (WAITING), hover at the safe point of here.
+    if (brake)
+      fallback_.brake(x_est_, rules_.brake_limits(), rules_.hold_point_fn());
+    else
+      fallback_.hold(rules_.safe_point(x_est_.segment<3>(kP)), x_est_, p_.fallback.hold_smoothing);
     holding_ = true;
   }
   out.source = brake ? "fallback:brake" : "fallback:hold";
@@ -204,7 +210,11 @@ TickOutput SafetyMonitor::tick(double now_s) {
       if (d.approved()) {
         if (state_ == MonitorState::kBrake) {
           if (!safe_since_s_) safe_since_s_ = now_s;
-          if (now_s - *safe_since_s_ < p_.hysteresis_s) {
+          // A veto for a late answer alone (a starved controller, a gap in the odometry)
+          // says nothing about the path: the short hysteresis. Any other reason: the long.
+          const bool late_only = (episode_reasons_ & ~kLateReasons) == 0;
+          const double hysteresis = late_only ? p_.late_hysteresis_s : p_.hysteresis_s;
+          if (now_s - *safe_since_s_ < hysteresis) {
             out.reasons |= kHysteresis;
             u = fallback_hold(now_s, true, out);
             break;
@@ -216,6 +226,7 @@ TickOutput SafetyMonitor::tick(double now_s) {
         out.source = "proposal";
       } else {
         enter(MonitorState::kBrake, now_s);
+        episode_reasons_ |= d.reasons;
         safe_since_s_.reset();
         u = fallback_hold(now_s, true, out);
       }

@@ -10,9 +10,11 @@
 //   WAITING  no odometry, or no proposal yet: motors at their minimum on the floor (or with
 //            no odometry ever); airborne with odometry: hover where it is.
 //   PASS     proposals approved as they come.
-//   BRAKE    a veto: brake to a hover at a safe point (the position at the veto pushed out of
-//            any keep-out it is in or near, clamped into the geofence). Proposals pass again
-//            only after they have been safe for hysteresis_s (reason HYSTERESIS meanwhile).
+//   BRAKE    a veto: brake to a stop, then hover at a safe point (where it stopped, pushed
+//            out of any keep-out it is in or near, clamped into the geofence). Proposals pass again
+//            only after they have been safe for hysteresis_s (reason HYSTERESIS meanwhile);
+//            late_hysteresis_s if every veto of the episode was for lateness alone
+//            (PROPOSAL_STALE, ODOM_STALE, CONTROLLER_DEAD: a starved process, not a path).
 //   LAND     odometry stale for odom_lost_land_s: descend and land (latched: finished even if
 //            odometry comes back, then closed-loop on it).
 //   LANDED   on the floor, motors at their minimum (latched until reset()).
@@ -126,6 +128,7 @@ class SafetyMonitor {
   double blind_start_height_m_ = 0.0;
   double blind_t_prev_ = 0.0;
   bool holding_ = false;  // the fallback pilot is in hold for the current episode
+  std::uint32_t episode_reasons_ = 0;  // every reason vetoed in the current BRAKE episode
 };
 
 }  // namespace vlrr::safety

@@ -104,6 +104,47 @@ TEST(Monitor, GivenVetoWhenProposalsTurnSafeThenFallbackHoldsUntilHysteresisHasP
   EXPECT_GT(m.counters().fallback_commands, 20u);
 }
 
+// GIVEN a controller that paused (a starved process: its proposals went stale) WHEN it
+// answers again, fresh and safe, THEN it passes after late_hysteresis_s, not hysteresis_s;
+// and an episode that also had a path reason needs the long one.
+TEST(Monitor, GivenVetoForLatenessAloneWhenProposalsFreshAgainThenTheShortHysteresis) {
+  SafetyParams p;
+  ASSERT_LT(p.late_hysteresis_s + 0.05, p.hysteresis_s);
+  auto resume_after = [&](bool also_keep_out) {
+    SafetyMonitor m(p, kVp);
+    m.set_obstacles({{1.0, 0.0, 0.10, 1.8}});
+    double t = 0.0;
+    std::uint64_t seq = 0;
+    m.on_odometry(odom_at(t, {0, 0, 1}));
+    m.on_proposal(cmd_at(t, ++seq));
+    EXPECT_EQ(m.tick(t).state, MonitorState::kPass);
+    if (also_keep_out) {  // tips over toward the obstacle: KEEP_OUT
+      t += 0.01;
+      m.on_odometry(odom_at(t, {0, 0, 1}, 2.0));
+      m.on_proposal(cmd_at(t, ++seq, models::Input(1.0, 1.0, 3.0, 3.0)));
+      EXPECT_TRUE(m.tick(t).reasons & kKeepOut);
+    }
+    for (int k = 0; k < 10; ++k) {  // 100 ms without a proposal
+      t += 0.01;
+      m.on_odometry(odom_at(t, {0, 0, 1}));
+      m.tick(t);
+    }
+    EXPECT_EQ(m.state(), MonitorState::kBrake);
+    EXPECT_TRUE(m.status().reasons & kProposalStale);
+    const double back = t + 0.01;
+    for (int k = 0; k < 60; ++k) {
+      t += 0.01;
+      m.on_odometry(odom_at(t, {0, 0, 1}));
+      m.on_proposal(cmd_at(t, ++seq));
+      if (m.tick(t).from_proposal) return t - back;
+    }
+    return -1.0;
+  };
+  const double late = resume_after(false), mixed = resume_after(true);
+  EXPECT_NEAR(late, p.late_hysteresis_s, 0.011);
+  EXPECT_NEAR(mixed, p.hysteresis_s, 0.011);
+}
+
 TEST(Monitor, GivenControllerDeadWhenTickedThenBrakeUntilItSpeaksAgain) {
   SafetyMonitor m(SafetyParams{}, kVp);
   m.on_odometry(odom_at(0.0, {0, 0, 1}));

@@ -52,6 +52,9 @@ struct SafetyParams {
   double max_touchdown_speed_mps = 1.0;  // [m/s] below the geofence floor only slower than this is allowed
   // hysteresis
   double hysteresis_s = 0.3;  // [s] after a veto, proposals must be safe this long before they pass again
+  double late_hysteresis_s = 0.05;  // [s] the same after vetoes for lateness alone (stale proposal/odometry,
+                                    //     controller dead): a starved controller resumes as soon as it is
+                                    //     fresh and its rollout is clear, instead of braking 0.3 s per stall
   // fallback: brake to a hover at a safe point
   double brake_acc_mps2 = 10.0;   // [m/s²] emergency braking (PX4's position mode: MPC_ACC_HOR_MAX 5)
   double brake_jerk_mps3 = 40.0;  // [m/s³] much harder than MPC_JERK_MAX (8): a veto is an emergency
@@ -82,6 +85,7 @@ struct SafetyParams {
     v("geofence_max_m", geofence_max_m);
     v("max_touchdown_speed_mps", max_touchdown_speed_mps, greater_than(0.0));
     v("hysteresis_s", hysteresis_s, at_least(0.0));
+    v("late_hysteresis_s", late_hysteresis_s, at_least(0.0));
     v("brake_acc_mps2", brake_acc_mps2, greater_than(0.0));
     v("brake_jerk_mps3", brake_jerk_mps3, greater_than(0.0));
     v("safe_point_margin_m", safe_point_margin_m, at_least(0.0));

@@ -2,7 +2,7 @@
 // rollout enters a keep-out. The check is independent of the monitor's own rollout: the
 // model integrated with a step ten times finer, tested at every fine step. Two rules:
 // holding the command for the whole horizon (rollout_recovery off), and holding it for
-// rollout_hold_s then braking with the fallback (the default), where the fine rollout runs
+// rollout_hold_s then braking to a stop with the fallback (the default), where the fine rollout runs
 // its own fallback pilot at the fine step.
 #include <gtest/gtest.h>
 
@@ -41,7 +41,7 @@ double fine_rollout_min_margin(const Rules& rules, models::State x, const models
     if (k * h >= hold_s - 1e-9 && (k % per == 0 || !pilot)) {
       if (!pilot) {
         pilot.emplace(rules.params().fallback, kVp);
-        pilot->hold(rules.safe_point(x.segment<3>(kP)), x, rules.brake_limits());
+        pilot->brake(x, rules.brake_limits(), rules.hold_point_fn());
       }
       uk = pilot->update(k * h, x);
     }

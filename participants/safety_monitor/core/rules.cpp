@@ -53,6 +53,10 @@ bool Rules::segment_in_keep_out(const Eigen::Vector3d& a, const Eigen::Vector3d&
   return false;
 }
 
+autopilot::Pilot::HoldPointFn Rules::hold_point_fn() const {
+  return [this](const Eigen::Vector3d& p) { return safe_point(p); };
+}
+
 autopilot::SmoothingLimits Rules::brake_limits() const {
   autopilot::SmoothingLimits lim = p_.fallback.hold_smoothing;
   lim.acc_hor_mps2 = p_.brake_acc_mps2;
@@ -112,7 +116,7 @@ std::uint32_t Rules::check_rollout(const models::State& x0, const models::Input&
     if (t >= hold - 1e-9) {
       if (!recovery) {
         recovery.emplace(p_.fallback, vp_);
-        recovery->hold(safe_point(x.segment<3>(kP)), x, brake_limits());
+        recovery->brake(x, brake_limits(), hold_point_fn());
       }
       uk = recovery->update(t, x);
     }

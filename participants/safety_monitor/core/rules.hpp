@@ -27,6 +27,7 @@
 
 #include "models/params.hpp"
 #include "models/quadrotor.hpp"
+#include "participants/autopilot/core/pilot.hpp"
 #include "participants/common/control.hpp"
 #include "participants/safety_monitor/core/params.hpp"
 
@@ -45,6 +46,8 @@ enum Reason : std::uint32_t {
   kControllerDead = 256,
   kHysteresis = 512,
 };
+// The reasons that say an input came late, not that a path is unsafe.
+constexpr std::uint32_t kLateReasons = kOdomStale | kProposalStale | kControllerDead;
 // "ODOM_STALE|KEEP_OUT", or "" for none.
 std::string reason_text(std::uint32_t reasons);
 
@@ -100,6 +103,8 @@ class Rules {
 
   // The fallback's braking limits (brake_acc_mps2, brake_jerk_mps3 on the hold smoothing).
   autopilot::SmoothingLimits brake_limits() const;
+  // safe_point as the fallback brake's hold point (captures this: lives no longer than the Rules).
+  autopilot::Pilot::HoldPointFn hold_point_fn() const;
 
   const SafetyParams& params() const { return p_; }
   const models::VehicleParams& vehicle() const { return vp_; }
