@@ -39,13 +39,12 @@ namespace fs = std::filesystem;
 
 constexpr const char* kIp = "/usr/sbin/ip";
 constexpr int kTargets = 3;  // scene 1
-// The drone's controller in these flights. They prove the deployment (discovery, links,
-// cuts, delay, loss), so they fly the PX4-style baseline: with the NMPC (paper preset),
-// about one netns flight in ten here went into a storm of KEEP_OUT vetoes, and two of ~26
-// ended in a collision during the fallback brake (min clearance -4 mm and -1 mm), a
-// controller/monitor problem on a loaded 2-core machine that the NMPC issue tracks, not a
-// deployment one. `vlrr mission run` and tests/mission_e2e_test.cpp fly the NMPC.
-constexpr const char* kController = "autopilot";
+// The drone's controller in these flights: the NMPC (the deployment's preset, paper). Until
+// the mocap ingest measured the Vicon frame rate from frame numbers, a loaded machine's
+// bunched datagrams gave velocity estimates of hundreds of m/s: about one netns flight in
+// ten went into a veto storm and two of ~26 collided during the fallback brake, so these
+// flights flew the autopilot for a while.
+constexpr const char* kController = "nmpc";
 
 // Runs a command (no shell), returns its exit code; output to `out` when given.
 int run(const std::vector<std::string>& argv, std::string* out = nullptr) {
@@ -254,6 +253,8 @@ void expect_flown(const nlohmann::json& f, const std::string& logs) {
   EXPECT_EQ(f["targets_total"], kTargets) << f.dump(2);
   EXPECT_EQ(f["collisions"], 0) << f.dump(2);
   EXPECT_GT(f["min_clearance_m"].get<double>(), 0.0) << f.dump(2);
+  std::printf("drone record: %s, min clearance %.3f m, %s vetoes\n", kController, f["min_clearance_m"].get<double>(),
+              f.contains("vetoes") ? f["vetoes"].dump().c_str() : "?");
 }
 
 // The whole mission across hosts: the operator's outcome and the drone's record agree.

@@ -29,7 +29,8 @@ void add_perception_commands(CLI::App& app, Context& ctx) {
     std::vector<std::string> scenes;
     std::string out, image, command, camera, render_file, annotated;
     uint64_t seed = 1;
-    bool json = false;
+    int seeds = 0;
+    bool json = false, variations = false;
   };
   auto a = std::make_shared<Args>();
 
@@ -55,6 +56,9 @@ void add_perception_commands(CLI::App& app, Context& ctx) {
   eval->add_option("--scene", a->scenes, "scene files")->required();
   eval->add_option("--seed", a->seed, "render seed");
   eval->add_option("--render-config", a->render_file, "RenderOptions YAML");
+  eval->add_option("--seeds", a->seeds, "sweep: render each scene with N seeds from --seed on, report the worst")
+      ->check(CLI::PositiveNumber);
+  eval->add_flag("--variations", a->variations, "sweep: vary floor, lighting, noise, blur and distractors per seed");
   eval->add_flag("--json", a->json, "one JSON object on stdout");
   eval->callback([&ctx, a] {
     guarded<perception::CommandError, perception::ImageError>(ctx, "vlrr perception eval", [&] {
@@ -62,6 +66,14 @@ void add_perception_commands(CLI::App& app, Context& ctx) {
       perception::EvalOptions o;
       o.seed = a->seed;
       o.render = render_options(a->render_file);
+      if (a->seeds > 0 || a->variations) {
+        const perception::SweepOptions sw{std::max(1, a->seeds), a->seed, a->variations};
+        std::vector<perception::SceneSweep> sweeps;
+        for (const auto& f : a->scenes) sweeps.push_back(perception::sweep_scene(load_scene(f), o, sw));
+        if (a->json) std::cout << perception::sweep_to_json(sweeps).dump() << std::endl;
+        else std::cout << perception::sweep_table(sweeps);
+        return 0;
+      }
       for (const auto& f : a->scenes) rows.push_back(perception::evaluate_scene(load_scene(f), o));
       if (a->json) std::cout << perception::eval_to_json(rows).dump() << std::endl;
       else std::cout << perception::eval_table(rows);

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 namespace vlrr::perception {
@@ -96,11 +97,14 @@ struct XFit {
   Vector2d crossing{0, 0};
   double inlier_share = 0;
   double angle_deg = 0;  // between the strokes
+  std::array<Vector2d, 2> dir_px{Vector2d(1, 0), Vector2d(0, 1)};  // unit directions of the strokes (one stroke: 2nd is its normal)
 };
 
-// Total least squares line through points (principal axis), refitted once without the
-// points farther than `trim` from the first fit (occluders, stray pixels).
-bool fit_line(const std::vector<cv::Point2f>& pts, double trim, Vector2d& p0, Vector2d& u) {
+// Total least squares line through points (principal axis), refitted without the points
+// farther than `trim` from the previous fit (occluders, stray pixels). With `from_guess` the
+// first fit is already trimmed about the line (p0, u) given, so that a dark occluder next to
+// a stroke cannot tilt it.
+bool fit_line(const std::vector<cv::Point2f>& pts, double trim, Vector2d& p0, Vector2d& u, bool from_guess = false) {
   const auto fit = [&](double max_d, bool first) {
     double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
     for (const auto& p : pts) {
@@ -124,6 +128,7 @@ bool fit_line(const std::vector<cv::Point2f>& pts, double trim, Vector2d& p0, Ve
     u = Vector2d(std::cos(th), std::sin(th));
     return true;
   };
+  if (from_guess) return fit(trim, false) && fit(trim, false) && fit(trim, false);
   return fit(0, true) && fit(trim, false);
 }
 
@@ -173,7 +178,9 @@ XFit fit_x(const std::vector<cv::Point2f>& pts, double stroke_px, double min_ang
     if (sets[0].size() < 8 || sets[1].size() < 8) return r;
     std::array<Vector2d, 2> p0, u;
     for (int k = 0; k < 2; ++k) {
-      if (!fit_line(sets[k], 1.5 * stroke_px, p0[k], u[k])) return r;
+      p0[k] = c;
+      u[k] = Vector2d(std::cos(dir[k]), std::sin(dir[k]));
+      if (!fit_line(sets[k], 1.2 * stroke_px, p0[k], u[k], true)) return r;
       dir[k] = std::atan2(u[k].y(), u[k].x());
     }
     // Intersection p0[0] + a u0 = p0[1] + b u1.
@@ -194,6 +201,7 @@ XFit fit_x(const std::vector<cv::Point2f>& pts, double stroke_px, double min_ang
   }
   r.ok = r.angle_deg >= min_angle_deg;
   r.crossing = c;
+  r.dir_px = {Vector2d(std::cos(dir[0]), std::sin(dir[0])), Vector2d(std::cos(dir[1]), std::sin(dir[1]))};
   r.inlier_share = static_cast<double>(in) / static_cast<double>(pts.size());
   return r;
 }
@@ -219,8 +227,95 @@ XFit fit_single_stroke(const std::vector<cv::Point2f>& pts, double stroke_px, do
   if (r.inlier_share < 0.8) return r;
   r.crossing = p0 + u * (0.5 * (lo + hi));
   r.angle_deg = 0.0;
+  r.dir_px = {u, Vector2d(-u.y(), u.x())};
   r.ok = true;
   return r;
+}
+
+// Height of a box's top face, from how far its visible sides reach toward the nadir.
+// The top face is the square centred under the X's crossing with its diagonals along the
+// strokes, just large enough to hold the hull's far side (away from the nadir no side face
+// shows, and the marking's cut corners do not matter: any point of an edge gives the size).
+// Its copy on the floor, joined to it by the side faces, must reach as far as the hull does
+// toward the nadir; the reach grows with the height. The reach is compared in a fan of
+// directions about the nadir's: an occluder (a mast, its top) only shortens the hull, so the
+// tallest of the directions' heights is kept. Nullopt when the photo shows too little of the
+// sides to tell (a box right under the camera).
+struct BoxHeight {
+  double h_m = 0;       // [m] the top's height
+  double px_per_m = 0;  // [px/m] how much the reach changes with it (the measurement's leverage)
+};
+
+std::optional<BoxHeight> box_top_height(const PinholeCamera& cam, const std::vector<cv::Point>& hull, const Vector2d& c_px,
+                                        const std::array<Vector2d, 2>& dir_px, double h_prior, double h_max) {
+  const auto top0 = cam.pixel_to_world(c_px, h_prior);
+  if (!top0) return std::nullopt;
+  const auto foot = cam.project(Vector3d(top0->x(), top0->y(), 0.0));
+  if (!foot || (*foot - c_px).norm() < 3.0) return std::nullopt;
+  const Vector2d toward = (*foot - c_px).normalized();  // image direction of the verticals, downward
+  double far = 0;
+  for (const auto& v : hull) far = std::max(far, -(Vector2d(v.x, v.y) - c_px).dot(toward));
+  std::vector<Vector2d> far_px;
+  for (const auto& v : hull)
+    if ((Vector2d(v.x, v.y) - c_px).dot(toward) < -0.6 * far) far_px.emplace_back(v.x, v.y);
+  if (far_px.size() < 2) return std::nullopt;
+  constexpr int kDirs = 5;
+  std::array<Vector2d, kDirs> fan;
+  std::array<double, kDirs> seen;
+  for (int k = 0; k < kDirs; ++k) {
+    const double a = (k - kDirs / 2) * 25.0 * kPi / 180.0;
+    fan[k] = Vector2d(std::cos(a) * toward.x() - std::sin(a) * toward.y(), std::sin(a) * toward.x() + std::cos(a) * toward.y());
+    seen[k] = -1e9;
+    for (const auto& v : hull) seen[k] = std::max(seen[k], (Vector2d(v.x, v.y) - c_px).dot(fan[k]));
+  }
+  // The model box's reach along each fan direction, for top heights on a grid.
+  constexpr double kStep = 0.01;
+  const int n = static_cast<int>(h_max / kStep) + 1;
+  std::vector<std::array<double, kDirs>> model(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const double h = i * kStep;
+    const auto c = cam.pixel_to_world(c_px, h);
+    if (!c) return std::nullopt;
+    const Vector2d cw = c->head<2>();
+    double th[2];
+    for (int k = 0; k < 2; ++k) {
+      const auto q = cam.pixel_to_world(c_px + 10.0 * dir_px[k], h);
+      if (!q) return std::nullopt;
+      th[k] = std::atan2(q->y() - cw.y(), q->x() - cw.x());
+    }
+    // Diagonals of a square are perpendicular: average the two strokes' directions mod 90 deg.
+    const double a0 = th[0] + 0.5 * std::remainder(th[1] - th[0] - kPi / 2.0, kPi);
+    const Vector2d u1(std::cos(a0), std::sin(a0)), u2(-u1.y(), u1.x());
+    double half = 0;  // half diagonal
+    for (const auto& v : far_px) {
+      const auto w = cam.pixel_to_world(v, h);
+      if (!w) return std::nullopt;
+      const Vector2d r = w->head<2>() - cw;
+      half = std::max(half, std::abs(r.dot(u1)) + std::abs(r.dot(u2)));
+    }
+    auto& m = model[static_cast<std::size_t>(i)];
+    m.fill(-1e9);
+    for (const Vector2d& u : {u1, u2, Vector2d(-u1), Vector2d(-u2)})
+      for (double z : {0.0, h}) {
+        const auto px = cam.project(Vector3d(cw.x() + half * u.x(), cw.y() + half * u.y(), z));
+        if (!px) return std::nullopt;
+        for (int k = 0; k < kDirs; ++k) m[k] = std::max(m[k], (*px - c_px).dot(fan[k]));
+      }
+  }
+  std::optional<BoxHeight> best;
+  const double lever0 = (model.back()[kDirs / 2] - model.front()[kDirs / 2]) / h_max;
+  for (int k = 0; k < kDirs; ++k) {
+    const double lever = (model.back()[k] - model.front()[k]) / h_max;
+    if (lever < 0.5 * lever0) continue;  // the sides hardly reach this way: no leverage
+    for (int i = 0; i + 1 < n; ++i) {
+      const double r0 = model[i][k], r1 = model[i + 1][k];
+      if (seen[k] < r0 || seen[k] >= r1) continue;
+      const double h = (i + (seen[k] - r0) / (r1 - r0)) * kStep;
+      if (!best || h > best->h_m) best = BoxHeight{h, lever};
+      break;
+    }
+  }
+  return best;
 }
 
 void detect_marked_boxes(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& cam, const ObjectDescription& d,
@@ -314,7 +409,18 @@ void detect_marked_boxes(const cv::Mat& hsv, MaskCache& masks, const PinholeCame
       const double angle_q = std::clamp((x.angle_deg - P.min_stroke_angle_deg) / (80.0 - P.min_stroke_angle_deg), 0.0, 1.0);
       const double conf = std::clamp(0.45 * x.inlier_share + 0.25 * shape + 0.2 * angle_q + 0.1 * std::min(1.0, fill),
                                      0.0, 1.0);
-      const auto p = cam.pixel_to_world(x.crossing, z);
+      // The box's own height when its sides show it (boxes differ), else the assumed one.
+      // Near the nadir the sides hardly show (little leverage), far out they do: the measured
+      // height is weighed against the assumed one by their spreads.
+      double zb = z;
+      if (!at_border)
+        if (const auto h = box_top_height(cam, hull, x.crossing, x.dir_px, z, P.box_height_max_m))
+          if (h->h_m >= P.box_height_min_m) {
+            const double w_meas = std::pow(h->px_per_m / P.box_reach_sigma_px, 2.0);
+            const double w_prior = 1.0 / (P.box_height_sigma_m * P.box_height_sigma_m);
+            zb = (w_meas * h->h_m + w_prior * z) / (w_meas + w_prior);
+          }
+      const auto p = cam.pixel_to_world(x.crossing, zb);
       if (!p || conf * occluded < P.min_confidence) continue;
       Detection det;
       det.role = role;
@@ -322,7 +428,7 @@ void detect_marked_boxes(const cv::Mat& hsv, MaskCache& masks, const PinholeCame
       det.point = kPointXCenter;
       det.uv_px = x.crossing;
       det.p_W = p->head<2>();
-      det.z_m = z;
+      det.z_m = zb;
       det.confidence = conf * (at_border ? 0.85 : 1.0) * occluded;
       for (const auto& h : hull) det.outline_px.emplace_back(h.x, h.y);
       out.push_back(det);

@@ -7,7 +7,9 @@
 //  - marked boxes (point x_center): yellow pixels grouped across the marking's strokes,
 //    blob filtered by metric size and shape, the marking's dark pixels inside the blob's
 //    hull split by direction into two strokes, a robust line fit per stroke, the point is
-//    the lines' intersection (not the blob centroid), back-projected at the box-top height;
+//    the lines' intersection (not the blob centroid), back-projected at the box-top height,
+//    which is measured from how far the box's visible sides reach toward the nadir (boxes
+//    differ in height; target_height_m where the sides do not show, e.g. under the camera);
 //  - tripods (point feet_center): the component's convex-hull tips are the foot ends on
 //    the floor; the three feet whose circumcircle has a plausible radius and gaps and whose
 //    legs (sampled in the mask) meet at a hub above the circle's centre give the point;
@@ -38,7 +40,11 @@ class ImageError : public std::runtime_error {
 cv::Mat load_image(const std::string& path);
 
 struct DetectorParams {
-  double target_height_m = 0.20;   // [m] height of the marked surface (box top) above the floor
+  double target_height_m = 0.20;   // [m] box-top height assumed where the photo does not show it
+  double box_height_min_m = 0.05;  // [m] box-top heights accepted from a box's visible sides
+  double box_height_max_m = 0.45;
+  double box_height_sigma_m = 0.06;  // [m] spread of box heights about target_height_m
+  double box_reach_sigma_px = 2.0;   // [px] error of a box's reach toward the nadir in the mask
   double object_height_m = 0.0;    // [m] height assumed for plain blobs (point "center")
   double box_side_min_m = 0.18;    // [m] accepted box sizes (SCENES.md: 0.25-0.40)
   double box_side_max_m = 0.55;
@@ -63,6 +69,10 @@ struct DetectorParams {
   template <class V>
   void visit(V& v) {
     v("target_height_m", target_height_m, in_range(0.0, 3.0));
+    v("box_height_min_m", box_height_min_m, at_least(0.0));
+    v("box_height_max_m", box_height_max_m, greater_than(0.0));
+    v("box_height_sigma_m", box_height_sigma_m, greater_than(0.0));
+    v("box_reach_sigma_px", box_reach_sigma_px, greater_than(0.0));
     v("object_height_m", object_height_m, in_range(0.0, 3.0));
     v("box_side_min_m", box_side_min_m, greater_than(0.0));
     v("box_side_max_m", box_side_max_m, greater_than(0.0));

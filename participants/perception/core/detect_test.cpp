@@ -65,8 +65,29 @@ TEST(Detect, GivenRotatedTiltedCameraSceneThenEveryObject) {
 }
 
 TEST(Detect, GivenClutterSceneWithManyDistractorsThenEveryObject) {
-  // Box heights 0.10-0.30 m while the detector assumes the mean: a few cm of parallax error.
-  expect_accurate(load_scene(testing::source_dir() + "/scenes/scene4_clutter.yaml"), hard_render_options(), 3, 0.10);
+  expect_accurate(load_scene(testing::source_dir() + "/scenes/scene4_clutter.yaml"), hard_render_options(), 3, 0.05);
+}
+
+TEST(Detect, GivenBoxesOfDifferentHeightsThenEachHeightMeasuredAndPointWithin5cm) {
+  // Scene 4's boxes are 0.10-0.30 m tall, 2.6 m off the nadir: assuming their mean height
+  // put the 0.10 m box 6.6 cm off; the height measured from its sides puts it within 5 cm.
+  const Scene s = load_scene(testing::source_dir() + "/scenes/scene4_clutter.yaml");
+  for (std::uint64_t seed : {1, 2, 3}) expect_accurate(s, RenderOptions{}, seed, 0.05);
+  const PinholeCamera cam(camera_from_scene(s.camera));
+  RenderTruth truth;
+  const cv::Mat img = render_scene(s, cam, RenderOptions{}, 1, &truth);
+  const auto dets = detect(img, cam, interpret_command(s.command));
+  int far_boxes = 0;
+  for (const auto& t : truth.targets) {
+    if (t.p_W.norm() < 2.0) continue;  // near the nadir the sides hardly show: the assumed height stays
+    ++far_boxes;
+    const Detection* best = nullptr;
+    for (const auto& d : dets)
+      if (d.role == "target" && (!best || (d.p_W - t.p_W).norm() < (best->p_W - t.p_W).norm())) best = &d;
+    ASSERT_NE(best, nullptr);
+    EXPECT_NEAR(best->z_m, t.height_m, 0.04) << "box at " << t.p_W.transpose();
+  }
+  EXPECT_EQ(far_boxes, 3);  // the boxes 0.15, 0.25 and 0.10 m tall, 2.6 m out
 }
 
 TEST(Detect, GivenRandomScenesThenEveryObjectWithin25cm) {
@@ -104,7 +125,7 @@ TEST(Detect, GivenDetectionsThenPixelsWorldLabelsAndConfidence) {
     if (d.role == "target") {
       EXPECT_EQ(d.label, "yellow object with X");
       EXPECT_EQ(d.point, kPointXCenter);
-      EXPECT_DOUBLE_EQ(d.z_m, 0.20);
+      EXPECT_NEAR(d.z_m, 0.20, 0.04);  // measured from the box's sides (all 0.20 m here)
     } else {
       EXPECT_EQ(d.label, "red tripod");
       EXPECT_EQ(d.point, kPointFeetCenter);

@@ -60,6 +60,42 @@ TEST(Eval, GivenPaperScenesWhenEvaluatedThenJsonHasTheArchitectureKeys) {
   EXPECT_NE(table.find("obstacle 3"), std::string::npos);
 }
 
+TEST(Eval, GivenSeedsWhenVariedThenConditionsDifferButRepeat) {
+  const RenderOptions a = varied_render_options(RenderOptions{}, 3), b = varied_render_options(RenderOptions{}, 3);
+  const RenderOptions c = varied_render_options(RenderOptions{}, 4);
+  EXPECT_EQ(a.noise_sigma, b.noise_sigma);
+  EXPECT_EQ(a.distractor_boxes, b.distractor_boxes);
+  EXPECT_NE(a.noise_sigma, c.noise_sigma);
+  EXPECT_NE(a.light_gradient, c.light_gradient);
+  a.validate(ConfigPath("varied"));  // within the options' own ranges
+  c.validate(ConfigPath("varied"));
+}
+
+TEST(Eval, GivenPaperScene2WhenSweptOverSeedsAndConditionsThenEveryObjectWithin5cm) {
+  SweepOptions sw;
+  sw.seeds = 4;
+  sw.first_seed = 21;
+  const SceneSweep r = sweep_scene(paper_scene(2), EvalOptions{}, sw);
+  EXPECT_EQ(r.renders, 4);
+  EXPECT_EQ(r.missed, 0) << eval_table({r.worst});
+  EXPECT_EQ(r.false_detections, 0) << eval_table({r.worst});
+  EXPECT_EQ(r.failed, 0);
+  EXPECT_LE(r.max_error_m, 0.05) << "worst seed " << r.worst_seed << "\n" << eval_table({r.worst});
+  EXPECT_DOUBLE_EQ(r.within_25cm, 1.0);
+  EXPECT_LE(r.mean_error_m, r.max_error_m);
+  EXPECT_LE(r.latency_p50_ms, r.latency_max_ms);
+  const auto j = sweep_to_json({r});
+  std::set<std::string> keys;
+  for (auto it = j["scenes"][0].begin(); it != j["scenes"][0].end(); ++it) keys.insert(it.key());
+  EXPECT_EQ(keys, (std::set<std::string>{"name", "objects", "max_error_m", "within_25cm", "latency_ms", "renders",
+                                         "worst_seed", "mean_error_m", "missed", "false_detections",
+                                         "latency_max_ms"}));
+  EXPECT_EQ(j["scenes"][0]["objects"].size(), 7u);
+  EXPECT_NE(sweep_table({r}).find("scene2"), std::string::npos);
+  sw.seeds = 0;
+  EXPECT_THROW(sweep_scene(paper_scene(2), EvalOptions{}, sw), std::invalid_argument);
+}
+
 TEST(Eval, GivenMissedObjectWhenJsonThenDetectedAndErrorNull) {
   const Scene s = paper_scene(1);
   const SceneEval e = match_detections(s, {det("target", -1.42, -1.39)});
