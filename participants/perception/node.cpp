@@ -73,7 +73,9 @@ vlrr_msgs::msg::dds_::MissionPlan_ make_plan(const vlrr_msgs::msg::dds_::Mission
                        " but the camera model says " + std::to_string(camera.width()) + "x" +
                        std::to_string(camera.height()));
     const TaskSpec task = task_of(request.command(), config.command_backend);
-    const std::vector<Detection> dets = detect(img, camera, task, config.detector);
+    DetectorParams dp = config.detector;
+    if (dp.mast_height_m > 0) dp.mast_height_m = config.obstacle_height_m;  // the mast's top: the height kept clear
+    const std::vector<Detection> dets = detect(img, camera, task, dp);
     for (const auto& d : dets) {
       vlrr_msgs::msg::dds_::PlanPoint_ p;
       p.label(d.label);

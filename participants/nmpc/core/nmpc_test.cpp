@@ -546,6 +546,64 @@ TEST(OcpSolver, GivenCappedSolvesAfterTargetSwitchWhenContinuedThenConvergeOverT
   }
 }
 
+TEST(OcpSolver, GivenWarmStartWhenAcceptableIterIsOneThenFewerIterationsAndAsFeasible) {
+  // The same warm solve (a tick after a converged cold solve) with acceptable_iter 1 (the
+  // presets) and 15 (Ipopt's default): the first stops once the iterate is acceptable
+  // instead of lowering mu for one more iteration; its plan is as feasible and nearly the same.
+  NmpcParams p = uncapped(nmpc_preset("paper"));
+  const models::VehicleParams vp;
+  ASSERT_EQ(p.solver.acceptable_iter, 1);
+  OcpSolver early(p.ocp, p.solver, vp);
+  p.solver.acceptable_iter = 15;
+  OcpSolver strict(p.ocp, p.solver, vp);
+  const models::State x0 = models::hover_state(Eigen::Vector3d(0, 0, 1));
+  const Reference ref = Reference::hover_at(Eigen::Vector3d(0.6, 0.8, 1.0), p.ocp.N);
+  ASSERT_TRUE(early.solve(0.0, x0, ref).converged);
+  strict.set_warm_start(early.warm_start());
+  const models::State x1 = models::rk4_step(vp, x0, early.plan().u[0], 0.01);
+  const SolveResult a = early.solve(0.01, x1, ref);
+  const SolveResult b = strict.solve(0.01, x1, ref);
+  ASSERT_TRUE(a.converged) << a.text;
+  ASSERT_TRUE(b.converged) << b.text;
+  EXPECT_LT(a.iterations, b.iterations);
+  EXPECT_LE(a.max_violation, p.solver.acceptable_constr_viol_tol);
+  EXPECT_LT((early.plan().u[0] - strict.plan().u[0]).cwiseAbs().maxCoeff(), 0.05) << "[N]";
+  RecordProperty("iterations_acceptable_1", a.iterations);
+  RecordProperty("iterations_acceptable_15", b.iterations);
+}
+
+TEST(OcpSolver, GivenVehicleCommittedIntoKeepOutMarginWhenSolvedThenFeasibleFromNodeTwo) {
+  // 1 cm outside the keep-out radius, flying at 0.6 m/s straight at the obstacle: node 1 is
+  // inside whatever the inputs do. Constraining nodes 2..N (the presets) leaves a feasible
+  // NLP that brakes and turns away; constraining node 1 too makes it infeasible.
+  const models::VehicleParams vp;
+  OcpWorld world;
+  world.obstacles.push_back({0.0, 0.0, 0.10, 1.8});
+  NmpcParams p = uncapped(nmpc_preset("paper"));
+  ASSERT_EQ(p.ocp.keep_out_first_node, 2);
+  const double r = 0.10 + vp.radius_m + p.ocp.keep_out_margin_m;
+  models::State x0 = models::hover_state(Eigen::Vector3d(-(r + 0.01), 0.0, 1.0));
+  x0[models::kV] = 0.6;
+  const Reference ref = Reference::hover_at(Eigen::Vector3d(-(r + 0.01), 1.5, 1.0), p.ocp.N);
+  auto dist = [](const models::State& x) { return std::hypot(x[kP], x[kP + 1]); };
+  {
+    OcpSolver s(p.ocp, p.solver, vp);
+    s.set_world(world);
+    const SolveResult res = s.solve(0.0, x0, ref);
+    ASSERT_TRUE(res.converged) << res.text;
+    const Plan& plan = s.plan();
+    EXPECT_LT(dist(plan.x[1]), r - 0.03) << "node 1 is committed inside the band";
+    for (std::size_t k = 2; k < plan.x.size(); ++k) EXPECT_GE(dist(plan.x[k]), r - 1e-4) << "node " << k;
+  }
+  {
+    p.ocp.keep_out_first_node = 1;
+    OcpSolver s(p.ocp, p.solver, vp);
+    s.set_world(world);
+    const SolveResult res = s.solve(0.0, x0, ref);
+    EXPECT_FALSE(res.usable) << res.text;
+  }
+}
+
 TEST(OcpSolver, GivenPlanWhenInputQueriedThenHeldPiecewiseConstant) {
   Solved s = solve_hover_to("paper");
   const Plan& p = s.solver->plan();

@@ -593,6 +593,8 @@ OcpSolver::OcpSolver(const OcpParams& ocp, const SolverParams& solver, const mod
   o->SetStringValue("nlp_scaling_method", solver_.nlp_scaling);
   o->SetNumericValue("tol", solver_.tol);
   o->SetNumericValue("acceptable_tol", solver_.acceptable_tol);
+  o->SetIntegerValue("acceptable_iter", solver_.acceptable_iter);
+  o->SetNumericValue("acceptable_constr_viol_tol", solver_.acceptable_constr_viol_tol);
   o->SetNumericValue("constr_viol_tol", solver_.constr_viol_tol);
   o->SetStringValue("hessian_approximation", solver_.hessian == "limited_memory" ? "limited-memory" : "exact");
   o->SetStringValue("mu_strategy", "monotone");

@@ -39,7 +39,14 @@ struct OcpParams {
   // d² >= (obstacle radius + vehicle radius + keep_out_margin_m)².
   bool keep_out = true;
   double keep_out_margin_m = 0.12;  // [m] above the safety monitor's 0.05: tracking error (drag, lag) stays inside it
-  int keep_out_first_node = 1;
+  // Node 1 (one dt after the measured state) is not constrained by default: its position is
+  // fixed by x0 to within about a centimetre (the inputs cannot turn the vehicle in one
+  // step), so when drag or motor lag have carried the vehicle a little into the margin band
+  // while it skirts an obstacle, a keep-out row on node 1 makes the NLP locally infeasible:
+  // the solves stall at the cap with exploding multipliers, tick after tick (scene 1,
+  // paper preset: ~20 consecutive fallbacks per obstacle pass). Nodes 2..N keep the hard
+  // keep-out; the plant's clearance stays above the monitor's margin (scene 1: 0.10 m).
+  int keep_out_first_node = 2;
   // Chord-aware keep-out: d² − (keep_out_chord_factor·dt·|v_xy|)² >= r². Two nodes that each
   // meet it with factor 0.5 keep the straight segment between them (|v|·dt long) outside r
   // too; nodes-only (0) lets a fast plan cut the keep-out between two nodes (the default
@@ -88,10 +95,14 @@ struct SolverParams {
   // bounds: x_0 fixed by equal bounds (Ipopt removes it); equality: x_0 − x_meas = 0 rows.
   std::string initial_state = "bounds";
   int max_iter = 30;               // iteration cap per solve
-  // [s] time cap per solve (the 100 Hz period minus margin), checked after every Ipopt
-  // iteration (intermediate_callback). Ipopt 3.11's own max_cpu_time counts from the first
-  // OptimizeTNLP of the application, so it cannot cap ReOptimizeTNLP solves.
-  double max_cpu_time_s = 0.008;
+  // [s] time cap per solve, checked after every Ipopt iteration (intermediate_callback).
+  // Ipopt 3.11's own max_cpu_time counts from the first OptimizeTNLP of the application, so
+  // it cannot cap ReOptimizeTNLP solves. 4 ms (was 8, the 100 Hz period minus margin): the
+  // solves that reach it are the ones after a target switch, and with continue_capped
+  // their iterate carries on over the next ticks (the capped plan is flown when feasible);
+  // scene-1 lockstep p99 10.7 -> 4.5 ms (paper), fallbacks not more (with
+  // OcpParams::keep_out_first_node 2; with node 1 constrained the 4 ms cap doubled them).
+  double max_cpu_time_s = 0.004;
   std::string time_cap_clock = "cpu";  // cpu: this thread's CPU time; wall: steady clock
   // A cold solve (the first of a mission, or after reset) is not capped by the control
   // period: the vehicle hovers on its last command meanwhile.
@@ -99,6 +110,14 @@ struct SolverParams {
   double max_cpu_time_cold_s = 0.5;
   double tol = 1e-5;               // Ipopt tol
   double acceptable_tol = 1e-3;    // Ipopt acceptable_tol
+  // Ipopt acceptable_iter: stop at the first iterate within the acceptable tolerances
+  // (Ipopt's 15 never triggers in a warm solve of a few iterations). Without it a warm solve
+  // that has converged at mu_init_warm spends one more iteration only to lower mu below tol
+  // (the plan moves by ~1e-4); scene-1 lockstep: 31 % fewer iterations in all (paper), the
+  // same fallbacks and flights. The violation bound keeps "acceptable" plans as feasible as
+  // usable_violation wants (Ipopt's default 1e-2 would not).
+  int acceptable_iter = 1;
+  double acceptable_constr_viol_tol = 1e-4;  // [model units] Ipopt acceptable_constr_viol_tol
   double constr_viol_tol = 1e-5;   // Ipopt constr_viol_tol
   double mu_init_cold = 0.1;       // barrier parameter of the first (cold) solve
   double mu_init_warm = 1e-4;      // barrier parameter of warm-started solves
@@ -135,6 +154,8 @@ struct SolverParams {
     v("max_cpu_time_cold_s", max_cpu_time_cold_s, greater_than(0.0));
     v("tol", tol, greater_than(0.0));
     v("acceptable_tol", acceptable_tol, greater_than(0.0));
+    v("acceptable_iter", acceptable_iter, in_range(0, 1000));
+    v("acceptable_constr_viol_tol", acceptable_constr_viol_tol, greater_than(0.0));
     v("constr_viol_tol", constr_viol_tol, greater_than(0.0));
     v("mu_init_cold", mu_init_cold, greater_than(0.0));
     v("mu_init_warm", mu_init_warm, greater_than(0.0));

@@ -483,7 +483,117 @@ struct TripodFit {
   std::vector<int> feet;  // indices into the tips
 };
 
-void detect_tripods(MaskCache& masks, const PinholeCamera& cam, const ObjectDescription& d, const std::string& role,
+// A measured point with its 2-D covariance, e.g. the mast top's back-projection.
+struct Anchor {
+  Vector2d p{0, 0};
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Identity();
+  // Squared Mahalanobis distance of x, allowing for a slack of 2 cm in x itself.
+  double chi2(const Vector2d& x) const {
+    const Eigen::Matrix2d c = cov + Eigen::Matrix2d::Identity() * (0.02 * 0.02);
+    return (x - p).dot(c.inverse() * (x - p));
+  }
+};
+constexpr double kAnchorChi2 = 9.0;  // 3 sigma
+
+// Covariance with sigma `along` in the unit direction e and `across` normal to it.
+Eigen::Matrix2d directed_cov(const Vector2d& e, double along, double across) {
+  const Vector2d n(-e.y(), e.x());
+  return along * along * e * e.transpose() + across * across * n * n.transpose();
+}
+
+// Horizontal unit direction from below the camera to p (the direction in which a height
+// error moves a back-projected point).
+Vector2d radial_dir(const PinholeCamera& cam, const Vector2d& p) {
+  const Vector2d d = p - cam.centre_W().head<2>();
+  return d.norm() > 1e-6 ? Vector2d(d.normalized()) : Vector2d(1, 0);
+}
+
+// Information-weighted mean of two estimates.
+Vector2d fuse(const Anchor& a, const Anchor& b) {
+  const Eigen::Matrix2d ia = a.cov.inverse(), ib = b.cov.inverse();
+  return (ia + ib).inverse() * (ia * a.p + ib * b.p);
+}
+
+// The feet fit as an estimate: three feet fix the point (about 1.5 cm); two feet and the
+// hub leave it open along the hub's line of sight (the bisector of the two feet is nearly
+// that line when the third foot hides under the mast).
+Anchor feet_anchor(const PinholeCamera& cam, const TripodFit& fit) {
+  Anchor a;
+  a.p = fit.p_W;
+  a.cov = fit.feet.size() >= 3 ? Eigen::Matrix2d(Eigen::Matrix2d::Identity() * (0.015 * 0.015))
+                               : directed_cov(radial_dir(cam, fit.p_W), 0.07, 0.015);
+  return a;
+}
+
+// The mast's top: a dark cap (what the mast holds) of radius P.mast_top_radius_m at the
+// mast height P.mast_height_m, right above the obstacle point. Searched within
+// P.mast_top_search_m (in the point's terms) of where it shows for the point c0; its centre
+// back-projected at the mast height is the point. The core of the dark region (pixels at
+// least half a cap radius from its edge) gives the centre, so that a cable or marking
+// touching the cap does not pull it. A mast-height error dH moves the point along the line
+// of sight by r * dH / (Hc - H) (r: horizontal distance from below the camera, Hc: camera
+// height, H: mast height; 1.5 m out, 4 m camera, 1.8 m mast: 0.7 cm per cm), which the
+// covariance carries. Nothing when the cap is (partly) outside the photo or not found.
+std::optional<Anchor> mast_top_point(const cv::Mat& hsv, const PinholeCamera& cam, const Vector2d& c0,
+                                     const DetectorParams& P) {
+  const double H = P.mast_height_m, Hc = cam.centre_W().z();
+  if (H <= 0.0 || H >= Hc - 0.1) return std::nullopt;
+  const auto u0 = cam.project(Vector3d(c0.x(), c0.y(), H));
+  if (!u0) return std::nullopt;
+  const double mpp = local_mpp(cam, *u0, H);
+  const double r_px = P.mast_top_radius_m / mpp, search_px = P.mast_top_search_m / mpp;
+  if (r_px < 3.0 || !cam.in_image(*u0, 1.2 * r_px)) return std::nullopt;
+  const int half = static_cast<int>(std::ceil(search_px + 1.5 * r_px));
+  const cv::Rect roi = cv::Rect(static_cast<int>(std::lround(u0->x())) - half, static_cast<int>(std::lround(u0->y())) - half,
+                                2 * half + 1, 2 * half + 1) &
+                       cv::Rect(0, 0, hsv.cols, hsv.rows);
+  if (roi.area() < 16) return std::nullopt;
+  cv::Mat v;
+  cv::extractChannel(hsv(roi), v, 2);
+  int hist[256] = {0};
+  for (int r = 0; r < v.rows; ++r)
+    for (int c = 0; c < v.cols; ++c) ++hist[v.at<uchar>(r, c)];
+  int med = 0;
+  for (int acc = 0; med < 256; ++med)
+    if ((acc += hist[med]) * 2 >= roi.area()) break;
+  cv::Mat dark, dist;
+  cv::threshold(v, dark, P.mast_top_dark_ratio * med, 255, cv::THRESH_BINARY_INV);
+  cv::distanceTransform(dark, dist, cv::DIST_L2, 3);
+  cv::Mat core = dist >= 0.5 * r_px;
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(core, labels, stats, centroids, 8, CV_32S);
+  const double core_area = kPi * 0.25 * r_px * r_px;
+  std::optional<Vector2d> best;
+  double best_d = search_px + 0.5 * r_px;
+  for (int k = 1; k < n; ++k) {
+    const double area = stats.at<int>(k, cv::CC_STAT_AREA);
+    if (area < 0.3 * core_area || area > 2.5 * core_area) continue;
+    double max_dist = 0;
+    cv::minMaxLoc(dist, nullptr, &max_dist, nullptr, nullptr, labels == k);
+    if (max_dist < 0.7 * r_px || max_dist > 1.4 * r_px) continue;  // not a cap of the expected size
+    // Round: a disc's core is the disc shrunk by the core margin; more is a dark region
+    // merged with it (a shaded box side), whose centroid would be off.
+    const double disc_core = kPi * std::pow(std::max(1.0, max_dist - 0.5 * r_px), 2.0);
+    if (area > 1.5 * disc_core || area < 0.5 * disc_core) continue;
+    const Vector2d c(centroids.at<double>(k, 0) + roi.x, centroids.at<double>(k, 1) + roi.y);
+    const double d = (c - *u0).norm();
+    if (d < best_d) {
+      best_d = d;
+      best = c;
+    }
+  }
+  if (!best) return std::nullopt;
+  const auto p = cam.pixel_to_world(*best, H);
+  if (!p) return std::nullopt;
+  Anchor a;
+  a.p = p->head<2>();
+  const double r = (a.p - cam.centre_W().head<2>()).norm();
+  const double along = std::hypot(r * P.mast_height_sigma_m / (Hc - H), mpp), across = mpp;
+  a.cov = directed_cov(radial_dir(cam, a.p), along, across);
+  return a;
+}
+
+void detect_tripods(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& cam, const ObjectDescription& d, const std::string& role,
                     const DetectorParams& P, std::vector<Detection>& out) {
   const std::string color = d.color.empty() ? "red" : d.color;
   const cv::Mat& raw = masks.get(color);
@@ -571,7 +681,10 @@ void detect_tripods(MaskCache& masks, const PinholeCamera& cam, const ObjectDesc
       }
       return true;
     };
-    for (int round = 0; round < 4; ++round) {  // several tripods may touch in the photo
+    // The best feet hypothesis; with an anchor (the mast top's point) only centres consistent
+    // with it count.
+    const auto search = [&](const std::optional<Anchor>& anchor) {
+      const auto fits = [&](const Vector2d& ctr) { return !anchor || anchor->chi2(ctr) <= kAnchorChi2; };
       TripodFit best;
       for (int a = 0; a < nt; ++a)
         for (int b = a + 1; b < nt; ++b)
@@ -581,7 +694,7 @@ void detect_tripods(MaskCache& masks, const PinholeCamera& cam, const ObjectDesc
             double rad;
             if (!circumcircle(tip_W[a], tip_W[b], tip_W[c], ctr, rad)) continue;
             if (rad < P.foot_radius_min_m || rad > P.foot_radius_max_m) continue;
-            if (!gaps_ok(ctr, {tip_W[a], tip_W[b], tip_W[c]})) continue;
+            if (!gaps_ok(ctr, {tip_W[a], tip_W[b], tip_W[c]}) || !fits(ctr)) continue;
             double hh = 0;
             const double s = hub_scan(ctr, {a, b, c}, P.hub_height_min_m, P.hub_height_max_m, 0.02, hh);
             if (s > best.score) best = {s, ctr, hh, {a, b, c}};
@@ -602,6 +715,7 @@ void detect_tripods(MaskCache& masks, const PinholeCamera& cam, const ObjectDesc
           const double rad = c / (2.0 * std::sin(half));
           if (rad < P.foot_radius_min_m || rad > P.foot_radius_max_m) return;
           const Vector2d ctr = m + sgn * nrm * (c / (2.0 * std::tan(half)));
+          if (!fits(ctr)) return;
           // The third foot is most likely hidden under the mast, i.e. on the floor line from
           // the camera through the centre, on the far side: its gaps must be plausible then.
           const Vector2d away = (ctr - cam.centre_W().head<2>()).normalized();
@@ -639,7 +753,27 @@ void detect_tripods(MaskCache& masks, const PinholeCamera& cam, const ObjectDesc
         }
         if (pair_best.score > best.score) best = pair_best;
       }
+      return best;
+    };
+    for (int round = 0; round < 4; ++round) {  // several tripods may touch in the photo
+      TripodFit best = search(std::nullopt);
       if (best.score < (round == 0 ? 0.6 : 0.8) || (round > 0 && best.feet.size() < 3)) break;
+      // The mast's top, right above the point at the mast height, measures the point too:
+      // decisive where the feet leave it open (a hidden foot), a check on three feet.
+      if (const std::optional<Anchor> top = mast_top_point(hsv, cam, best.p_W, P)) {
+        if (top->chi2(best.p_W) > kAnchorChi2) {
+          // The feet disagree with the top: a hull corner taken for a foot, or a hidden foot
+          // placed on the wrong side. The best hypothesis consistent with the top, else the top.
+          const TripodFit alt = search(top);
+          if (alt.score >= 0.6) {
+            best = alt;
+          } else {
+            best.p_W = top->p;
+            best.score = std::min(best.score, 0.7);
+          }
+        }
+        if (top->chi2(best.p_W) <= kAnchorChi2) best.p_W = fuse(feet_anchor(cam, best), *top);
+      }
       for (int f : best.feet) used[f] = true;
       bool duplicate = false;
       for (const auto& o : out)
@@ -721,7 +855,7 @@ std::vector<Detection> detect(const cv::Mat& bgr, const PinholeCamera& cam, cons
     if (d.point == kPointXCenter)
       detect_marked_boxes(hsv, masks, cam, d, role, params, out);
     else if (d.point == kPointFeetCenter)
-      detect_tripods(masks, cam, d, role, params, out);
+      detect_tripods(hsv, masks, cam, d, role, params, out);
     else if (d.point == kPointCenter && (d.object == "box" || d.object == "object"))
       detect_marked_boxes(hsv, masks, cam, d, role, params, out);  // a box's hull centre
     else if (d.point == kPointCenter)

@@ -14,6 +14,9 @@
 //    the floor; the three feet whose circumcircle has a plausible radius and gaps and whose
 //    legs (sampled in the mask) meet at a hub above the circle's centre give the point;
 //    when a foot is hidden (e.g. under the mast), two feet and the hub's viewing ray do;
+//    the mast's dark top cap, at the known mast height right above the point, is a second
+//    measurement: fused with the feet's, and it decides between feet hypotheses where they
+//    disagree (a hidden foot leaves two feet ambiguous along the hub's line of sight);
 //  - other objects (point center): blob centroid back-projected at params.object_height_m.
 // Errors: an empty image or one that is not 8-bit BGR is an ImageError.
 #pragma once
@@ -61,6 +64,11 @@ struct DetectorParams {
   double hub_height_min_m = 0.35;      // [m] accepted hub heights
   double hub_height_max_m = 0.95;
   double hub_height_prior_m = 0.65;    // used when the geometry leaves it open
+  double mast_height_m = 1.8;          // [m] the mast's top above the floor (0: do not use it)
+  double mast_height_sigma_m = 0.05;   // [m] its uncertainty
+  double mast_top_radius_m = 0.05;     // [m] the dark cap on the mast's top (what it holds)
+  double mast_top_dark_ratio = 0.30;   // cap pixel: V below this share of the median V around it
+  double mast_top_search_m = 0.15;     // [m] how far from the feet fit's point the cap is searched
   double group_gap_m = 0.05;           // [m] gaps (an occluding mast) bridged when grouping a tripod's pixels
   double min_tripod_area_m2 = 0.004;   // [m^2] red pixels of a tripod, in floor units
   double min_blob_area_m2 = 0.01;      // [m^2] plain blobs (point "center")
@@ -89,6 +97,11 @@ struct DetectorParams {
     v("hub_height_min_m", hub_height_min_m, greater_than(0.0));
     v("hub_height_max_m", hub_height_max_m, greater_than(0.0));
     v("hub_height_prior_m", hub_height_prior_m, greater_than(0.0));
+    v("mast_height_m", mast_height_m, in_range(0.0, 10.0));
+    v("mast_height_sigma_m", mast_height_sigma_m, greater_than(0.0));
+    v("mast_top_radius_m", mast_top_radius_m, greater_than(0.0));
+    v("mast_top_dark_ratio", mast_top_dark_ratio, in_range(0.05, 0.95));
+    v("mast_top_search_m", mast_top_search_m, greater_than(0.0));
     v("group_gap_m", group_gap_m, at_least(0.0));
     v("min_tripod_area_m2", min_tripod_area_m2, at_least(0.0));
     v("min_blob_area_m2", min_blob_area_m2, at_least(0.0));

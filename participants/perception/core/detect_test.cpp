@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 
@@ -33,9 +34,44 @@ void expect_accurate(const Scene& s, const RenderOptions& ro, std::uint64_t seed
 }
 
 TEST(Detect, GivenPaperScene1RenderedWithDefaultsThenEveryObjectFoundAndHiddenLegCaseUnder10cm) {
-  // Seed 1: the mast of obstacle 2 hides one leg completely; its point then comes from two
-  // feet, the hub and the priors (about 8 cm off). The other objects are within 5 cm.
+  // Seed 1: obstacle 2's third foot hides under its hub, the two others lie nearly
+  // symmetric about the hub's line of sight, and its mast top is outside the photo: the
+  // point along that line comes from the hub-height prior (about 8 cm off). The other
+  // objects are within 5 cm.
   expect_accurate(paper_scene(1), RenderOptions{}, 1, 0.10);
+}
+
+// The error of obstacle `which` (0-based, scene order) of one render; -1: the largest.
+double obstacle_error(const Scene& s, std::uint64_t seed, const DetectorParams& dp, int which = -1) {
+  EvalOptions o;
+  o.seed = seed;
+  o.detector = dp;
+  const SceneEval e = evaluate_scene(s, o);
+  EXPECT_EQ(e.missed + e.false_detections, 0) << eval_table({e});
+  double worst = 0;
+  int k = 0;
+  for (const auto& ob : e.objects)
+    if (ob.kind == "obstacle" && ob.gt && (which < 0 || k++ == which))
+      worst = std::max(worst, ob.error_m ? *ob.error_m : 1e9);
+  return worst;
+}
+
+TEST(Detect, GivenHiddenFootAndMastTopInViewThenPointFromTheTopWithin2cm) {
+  // Scene 2, seeds 20 and 112, obstacle 1: one foot hidden under the mast, two feet leave
+  // the point open along the hub's line of sight (4-5 cm off without the mast top); the
+  // mast's top cap at the mast height fixes it.
+  DetectorParams no_top;
+  no_top.mast_height_m = 0.0;
+  for (std::uint64_t seed : {20, 112}) {
+    EXPECT_LE(obstacle_error(paper_scene(2), seed, DetectorParams{}, 0), 0.02) << "seed " << seed;
+    EXPECT_GT(obstacle_error(paper_scene(2), seed, no_top, 0), 0.04) << "seed " << seed << ": the case is no longer a hidden foot";
+  }
+}
+
+TEST(Detect, GivenDarkBoxSideTouchingTheMastTopThenTopNotPulled) {
+  // Scene 5, seed 10: a shaded green box side touches the mast's cap; a good three-foot fit
+  // must not be pulled toward the merged dark region.
+  EXPECT_LE(obstacle_error(load_scene(testing::source_dir() + "/scenes/scene5_single.yaml"), 10, DetectorParams{}), 0.015);
 }
 
 TEST(Detect, GivenPaperScene2RenderedWithDefaultsThenEveryObjectWithin5cm) {

@@ -127,6 +127,11 @@ SceneEval evaluate_scene(const Scene& scene, const EvalOptions& opt, cv::Mat* im
     for (const auto& t : scene.targets) h += t.height_m;
     dp.target_height_m = h / static_cast<double>(scene.targets.size());
   }
+  if (opt.detector_height_from_scene && !scene.obstacles.empty() && dp.mast_height_m > 0) {
+    double h = 0;
+    for (const auto& o : scene.obstacles) h += o.height_m;
+    dp.mast_height_m = h / static_cast<double>(scene.obstacles.size());
+  }
   std::vector<Detection> dets;
   std::string error;
   const auto t0 = std::chrono::steady_clock::now();

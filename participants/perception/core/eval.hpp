@@ -32,7 +32,7 @@ struct EvalOptions {
   RenderOptions render;
   std::uint64_t seed = 1;
   DetectorParams detector;
-  bool detector_height_from_scene = true;  // box-top height = the scene's mean target height
+  bool detector_height_from_scene = true;  // box-top (mast) height = the scene's mean target (obstacle) height
   double match_radius_m = 0.5;
   double accurate_within_m = 0.25;         // the paper's criterion
 };
