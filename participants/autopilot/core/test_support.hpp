@@ -6,6 +6,7 @@
 
 #include "models/plant.hpp"
 #include "participants/common/control.hpp"
+#include "participants/common/obstacle_cylinders.hpp"
 #include "participants/common/scene.hpp"
 
 namespace vlrr::autopilot::testing {
@@ -18,12 +19,6 @@ inline control::Mission mission_from_scene(const Scene& s) {
   m.arena_min_W = Eigen::Vector3d(s.arena.x[0], s.arena.y[0], s.arena.z[0]);
   m.arena_max_W = Eigen::Vector3d(s.arena.x[1], s.arena.y[1], s.arena.z[1]);
   return m;
-}
-
-inline std::vector<models::Cylinder> cylinders(const control::Mission& m) {
-  std::vector<models::Cylinder> c;
-  for (const auto& o : m.obstacles) c.push_back({o.x_m, o.y_m, o.radius_m, o.height_m});
-  return c;
 }
 
 inline std::string scene_path(const std::string& name) {

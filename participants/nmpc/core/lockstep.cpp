@@ -31,12 +31,6 @@ models::State start_state(const Scene& scene) {
   return models::hover_state(Eigen::Vector3d(scene.start[0], scene.start[1], scene.start[2]));
 }
 
-std::vector<models::Cylinder> cylinders(const control::Mission& mission) {
-  std::vector<models::Cylinder> c;
-  for (const auto& o : mission.obstacles) c.push_back({o.x_m, o.y_m, o.radius_m, o.height_m});
-  return c;
-}
-
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -48,7 +42,7 @@ LockstepResult fly_lockstep(control::Controller& controller, const control::Miss
                             const models::State& x0, const models::VehicleParams& vehicle,
                             const LockstepOptions& options) {
   models::Plant plant(options.plant, vehicle, options.seed);
-  plant.set_obstacles(cylinders(mission));
+  plant.set_obstacles(control::obstacle_cylinders(mission));
   plant.reset(x0);
   controller.set_mission(mission, plant.state());
   LockstepResult res;

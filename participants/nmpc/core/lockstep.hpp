@@ -16,6 +16,7 @@
 
 #include "models/plant.hpp"
 #include "participants/common/control.hpp"
+#include "participants/common/obstacle_cylinders.hpp"
 #include "participants/common/scene.hpp"
 
 namespace vlrr::nmpc {
@@ -57,7 +58,6 @@ struct LockstepResult {
 control::Mission mission_from_scene(const Scene& scene);
 // Hovering at the scene's start.
 models::State start_state(const Scene& scene);
-std::vector<models::Cylinder> cylinders(const control::Mission& mission);
 
 LockstepResult fly_lockstep(control::Controller& controller, const control::Mission& mission,
                             const models::State& x0, const models::VehicleParams& vehicle,

@@ -1,5 +1,7 @@
 #include "participants/safety_monitor/core/gated_flight.hpp"
 
+#include "participants/common/obstacle_cylinders.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <deque>
@@ -69,12 +71,6 @@ class Stalls {
   int count_ = 0;
 };
 
-std::vector<models::Cylinder> cylinders_of(const control::Mission& m) {
-  std::vector<models::Cylinder> c;
-  for (const auto& o : m.obstacles) c.push_back({o.x_m, o.y_m, o.radius_m, o.height_m});
-  return c;
-}
-
 }  // namespace
 
 GatedResult fly_gated(control::Controller& controller, const control::Mission& mission, const models::State& x0,
@@ -86,7 +82,7 @@ GatedResult fly_gated(control::Controller& controller, const control::Mission& m
   Stalls mon_stalls(f.monitor_stalls_hz, f.stall_min_s, f.stall_max_s, rng);
 
   models::Plant plant(o.plant, vp, o.plant_seed);
-  plant.set_obstacles(cylinders_of(mission));
+  plant.set_obstacles(control::obstacle_cylinders(mission));
   plant.reset(x0);
   SafetyMonitor monitor(sp, vp);
   monitor.set_mission(mission);
