@@ -16,6 +16,7 @@
 #include "participants/common/topics.hpp"
 #include "std_msgs/msg/StringPubSubTypes.h"
 #include "tests/support/process.hpp"
+#include "tests/support/dds_options.hpp"
 
 namespace vlrr {
 namespace {
@@ -23,7 +24,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::Process;
 
-std::string local_qos() { return testing::source_dir() + "/qos/local.xml"; }
+using testing::local_qos;
 std::map<std::string, std::string> test_env() {
   return {{"ROS_DOMAIN_ID", std::to_string(testing::test_domain())}, {"VLRR_QOS_DIR", testing::source_dir() + "/qos"}};
 }
@@ -32,12 +33,7 @@ std::string ros2_bags() {
   const char* d = std::getenv("VLRR_ROS2_BAGS");
   return d && *d ? d : testing::source_dir() + "/../shared/interop/ros2-bags";
 }
-dds::QosOptions qos() {
-  dds::QosOptions q;
-  q.qos_file = local_qos();
-  q.domain = testing::test_domain();
-  return q;
-}
+dds::QosOptions qos() { return testing::local_qos_options(); }
 
 class TempDir {
  public:

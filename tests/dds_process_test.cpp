@@ -13,6 +13,7 @@
 #include "participants/common/idl_schema.hpp"
 #include "participants/common/topics.hpp"
 #include "tests/support/process.hpp"
+#include "tests/support/dds_options.hpp"
 #include "tests/support/type_names.hpp"
 
 #ifndef VLRR_DDS_PEER
@@ -24,16 +25,11 @@ namespace {
 
 using testing::Process;
 
-std::string local_qos() { return testing::source_dir() + "/qos/local.xml"; }
+using testing::local_qos;
 std::map<std::string, std::string> test_env() {
   return {{"ROS_DOMAIN_ID", std::to_string(testing::test_domain())}, {"VLRR_QOS_DIR", testing::source_dir() + "/qos"}};
 }
-dds::QosOptions qos() {
-  dds::QosOptions q;
-  q.qos_file = local_qos();
-  q.domain = testing::test_domain();
-  return q;
-}
+dds::QosOptions qos() { return testing::local_qos_options(); }
 
 // GIVEN a peer process publishing every type WHEN typed readers here take them THEN each
 // sample arrives and re-serializes to exactly the bytes the peer built from the IDL.

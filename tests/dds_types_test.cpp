@@ -10,6 +10,7 @@
 #include "participants/common/idl_schema.hpp"
 #include "participants/common/topics.hpp"
 #include "tests/support/process.hpp"
+#include "tests/support/dds_options.hpp"
 #include "tests/support/type_names.hpp"
 
 namespace vlrr {
@@ -67,15 +68,12 @@ TEST(DdsTypes, GivenTypedSampleThenSchemaDecodesTheFieldsSet) {
 TEST(DdsQos, GivenEachProfileFileThenRegistryProfilesAllExist) {
   // One participant file per process (Fast DDS profile names are process-wide): the
   // other files are checked by `vlrr qos check` in DdsProcess tests.
-  const auto problems = dds::check_profiles(testing::source_dir() + "/qos/local.xml");
+  const auto problems = dds::check_profiles(testing::local_qos());
   EXPECT_TRUE(problems.empty()) << (problems.empty() ? "" : problems.front());
 }
 
 TEST(DdsQos, GivenLocalProfileThenEveryRegistryTopicGetsWriterAndReader) {
-  dds::QosOptions q;
-  q.qos_file = testing::source_dir() + "/qos/local.xml";
-  q.domain = testing::test_domain();
-  dds::Participant p("test_registry", q);
+  dds::Participant p("test_registry", testing::local_qos_options());
   for (const auto& t : topics::all()) {
     EXPECT_NO_THROW(p.raw_writer(t)) << t.ros_name;
     EXPECT_NO_THROW(p.raw_reader(t, [](const dds::RawSample&, const dds::SampleMeta&) {})) << t.ros_name;

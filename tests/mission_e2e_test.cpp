@@ -21,6 +21,7 @@
 #include "participants/common/dds.hpp"
 #include "participants/common/topics.hpp"
 #include "tests/support/process.hpp"
+#include "tests/support/dds_options.hpp"
 #include "tf2_msgs/msg/TFMessagePubSubTypes.h"
 
 namespace vlrr {
@@ -132,9 +133,7 @@ TEST(MissionEndToEnd, GivenSceneOneWhenNmpcFliesThenEveryTargetReachedSafely) {
 // (With --viz: vlrr-viz runs too, and /tf carries world -> base_link while it flies.)
 TEST(MissionEndToEnd, GivenSceneOneWhenAutopilotFliesThenEveryTargetReachedSafely) {
   const std::string out = out_dir("autopilot");
-  dds::QosOptions q;
-  q.qos_file = testing::source_dir() + "/qos/local.xml";
-  q.domain = testing::test_domain();
+  const dds::QosOptions q = testing::local_qos_options();
   std::atomic<int> body_tf{0};  // before the participant: its reader callback outlives nothing
   dds::Participant p("test_mission_tf", q);
   p.reader<tf2_msgs::msg::dds_::TFMessage_PubSubType>(topics::tf(), [&](const auto& m, const dds::SampleMeta&) {

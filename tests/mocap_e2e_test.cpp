@@ -40,7 +40,7 @@ std::string write_file(const std::string& name, const std::string& text) {
 // separately rather than every sample held to the typical figure.)
 TEST(MocapEndToEnd, GivenSimulatorAndIngestThenOdomMatchesTruth) {
   const int port = 20000 + static_cast<int>(getpid() % 20000);
-  const std::string qos = testing::source_dir() + "/qos/local.xml";
+  const std::string qos = testing::local_qos();
   const std::map<std::string, std::string> env = {{"ROS_DOMAIN_ID", std::to_string(testing::test_domain())}};
   const std::string sim_cfg = write_file("sim.yaml", "mocap: {port: " + std::to_string(port) + ", latency_s: 0.002}\n");
   const std::string ing_cfg =

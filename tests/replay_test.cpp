@@ -27,6 +27,7 @@
 #include "participants/common/dds.hpp"
 #include "participants/common/topics.hpp"
 #include "tests/support/process.hpp"
+#include "tests/support/dds_options.hpp"
 #include "vlrr_msgs/msg/MotorCommandPubSubTypes.h"
 #include "vlrr_msgs/msg/SafetyStatusPubSubTypes.h"
 
@@ -40,7 +41,7 @@ namespace SafetyConst = vlrr_msgs::msg::SafetyStatus_Constants;
 
 constexpr int64_t kSec = 1'000'000'000;
 
-std::string local_qos() { return testing::source_dir() + "/qos/local.xml"; }
+using testing::local_qos;
 std::map<std::string, std::string> test_env() {
   return {{"ROS_DOMAIN_ID", std::to_string(testing::test_domain())}, {"VLRR_QOS_DIR", testing::source_dir() + "/qos"}};
 }
@@ -201,10 +202,7 @@ struct Heard {
 // `bag_dir` into it with /clock, and collects what it publishes.
 void replay(const std::string& exe, const std::string& config, const std::string& bag_dir,
             const std::vector<std::string>& topics, Heard& heard) {
-  dds::QosOptions q;
-  q.qos_file = local_qos();
-  q.domain = testing::test_domain();
-  dds::Participant p("test_replay", q);
+  dds::Participant p("test_replay", testing::local_qos_options());
   p.reader<vlrr_msgs::msg::dds_::MotorCommand_PubSubType>(
       topics::control_approved(), [&](const auto& m, const dds::SampleMeta& meta) {
         std::lock_guard<std::mutex> l(heard.mutex);

@@ -25,6 +25,7 @@
 #include "rmw_dds_common/iron/IronParticipantEntitiesInfoPubSubTypes.h"
 #include "rmw_dds_common/msg/ParticipantEntitiesInfoPubSubTypes.h"
 #include "tests/support/process.hpp"
+#include "tests/support/dds_options.hpp"
 
 namespace vlrr {
 namespace {
@@ -147,7 +148,7 @@ struct Tool {
 };
 
 std::vector<std::string> monitor_argv(const std::string& layout) {
-  return {"vlrr-safety-monitor", "--qos", testing::source_dir() + "/qos/local.xml", "--domain",
+  return {"vlrr-safety-monitor", "--qos", testing::local_qos(), "--domain",
           std::to_string(testing::test_domain()), "--log-level", "warn", "--ros-graph", layout};
 }
 
@@ -259,9 +260,7 @@ TEST(RosGraph, GivenNamesThenUserDataAndNodeNamesAreRmwStyle) {
 // THEN each one republishes the node (in-process check of the update on every creation).
 TEST(RosGraph, GivenParticipantThenEveryEntityCreationIsListed) {
   Tool<rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_PubSubType> tool;
-  dds::QosOptions q;
-  q.qos_file = testing::source_dir() + "/qos/local.xml";
-  q.domain = testing::test_domain();
+  dds::QosOptions q = testing::local_qos_options();
   q.ros_namespace = "/lab";
   dds::Participant p("graph-probe", q);
   auto& w1 = p.raw_writer(topics::probe("std_msgs/msg/String"));

@@ -20,6 +20,7 @@
 #include "participants/common/dds.hpp"
 #include "participants/common/topics.hpp"
 #include "tests/support/process.hpp"
+#include "tests/support/dds_options.hpp"
 #include "vlrr_msgs/msg/MissionPlanPubSubTypes.h"
 #include "vlrr_msgs/msg/MotorCommandPubSubTypes.h"
 #include "vlrr_msgs/msg/SafetyStatusPubSubTypes.h"
@@ -48,14 +49,8 @@ struct Rig {
   std::atomic<bool> stop{false};
   std::thread feeder;
 
-  static dds::QosOptions qos() {
-    dds::QosOptions q;
-    q.qos_file = testing::source_dir() + "/qos/local.xml";
-    q.domain = testing::test_domain();
-    return q;
-  }
   Rig()
-      : part("test_safety_node", qos()),
+      : part("test_safety_node", testing::local_qos_options()),
         odom(part.writer<nav_msgs::msg::dds_::Odometry_PubSubType>(topics::odom())),
         proposed(part.writer<vlrr_msgs::msg::dds_::MotorCommand_PubSubType>(topics::control_proposed())),
         plan(part.writer<vlrr_msgs::msg::dds_::MissionPlan_PubSubType>(topics::mission_plan())) {
@@ -131,7 +126,7 @@ struct Rig {
 // proposals are vetoed: the approved commands come from the fallback and SafetyStatus
 // says BRAKE with KEEP_OUT and counts the vetoes.
 TEST(SafetyNode, GivenSafeThenPassesWhenHeadingIntoKeepOutThenVetoesWithFallback) {
-  Process mon({"vlrr-safety-monitor", "--qos", testing::source_dir() + "/qos/local.xml", "--domain",
+  Process mon({"vlrr-safety-monitor", "--qos", testing::local_qos(), "--domain",
                std::to_string(testing::test_domain())});
   Rig rig;
   rig.send_plan_with_obstacle_at(1.0, 0.0);
@@ -159,7 +154,7 @@ TEST(SafetyNode, GivenSafeThenPassesWhenHeadingIntoKeepOutThenVetoesWithFallback
 // commands keep coming at the output rate (from the fallback) — the vehicle is never
 // left without a command — and the status names the reason.
 TEST(SafetyNode, GivenControllerSilentThenFallbackKeepsCommanding) {
-  Process mon({"vlrr-safety-monitor", "--qos", testing::source_dir() + "/qos/local.xml", "--domain",
+  Process mon({"vlrr-safety-monitor", "--qos", testing::local_qos(), "--domain",
                std::to_string(testing::test_domain())});
   Rig rig;
   ASSERT_TRUE(testing::eventually([&] { return rig.last_source() == "test"; }, 20.0)) << mon.err();

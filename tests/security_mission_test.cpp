@@ -33,7 +33,7 @@ TEST(SecurityMission, GivenKeystoreThenSceneOneFliesAndOutsidersSeeNothing) {
                    "--domain", domain, "--keystore", ks, "--json", "--timeout", "40", "--no-plots"});
   // While it flies: an outsider on the same domain, without credentials.
   std::this_thread::sleep_for(std::chrono::seconds(4));
-  Process spy({"vlrr", "topic", "list", "--qos", testing::source_dir() + "/qos/local.xml", "--domain", domain, "--wait",
+  Process spy({"vlrr", "topic", "list", "--qos", testing::local_qos(), "--domain", domain, "--wait",
                "4"});
   ASSERT_TRUE(spy.wait(30.0));
   EXPECT_EQ(spy.exit_code(), 0) << spy.err();

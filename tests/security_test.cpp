@@ -22,6 +22,7 @@
 #include "participants/common/security.hpp"
 #include "participants/common/topics.hpp"
 #include "tests/support/process.hpp"
+#include "tests/support/dds_options.hpp"
 #include "vlrr_msgs/msg/MotorCommandPubSubTypes.h"
 
 namespace vlrr {
@@ -32,15 +33,13 @@ using testing::Process;
 using Command = vlrr_msgs::msg::dds_::MotorCommand_;
 using CommandPST = vlrr_msgs::msg::dds_::MotorCommand_PubSubType;
 
-std::string local_qos() { return testing::source_dir() + "/qos/local.xml"; }
+using testing::local_qos;
 std::string domain() { return std::to_string(testing::test_domain()); }
 
 fs::path base_dir() { return fs::temp_directory_path() / ("vlrr_security_test_" + std::to_string(getpid())); }
 
 dds::QosOptions secure(const std::string& keystore, const std::string& enclave) {
-  dds::QosOptions q;
-  q.qos_file = local_qos();
-  q.domain = testing::test_domain();
+  dds::QosOptions q = testing::local_qos_options();
   q.keystore = keystore;
   q.enclave = enclave;
   return q;

@@ -10,6 +10,7 @@
 #include "participants/common/topics.hpp"
 #include "sensor_msgs/msg/CompressedImagePubSubTypes.h"
 #include "tests/support/process.hpp"
+#include "tests/support/dds_options.hpp"
 #include "tf2_msgs/msg/TFMessagePubSubTypes.h"
 #include "vlrr_msgs/msg/MissionRequestPubSubTypes.h"
 
@@ -28,17 +29,11 @@ struct Rig {
   std::vector<sensor_msgs::msg::dds_::CompressedImage_> photo;
   Process viz;
 
-  static dds::QosOptions qos() {
-    dds::QosOptions q;
-    q.qos_file = testing::source_dir() + "/qos/local.xml";
-    q.domain = testing::test_domain();
-    return q;
-  }
   Rig()
-      : part("test_viz", qos()),
+      : part("test_viz", testing::local_qos_options()),
         odom(part.writer<nav_msgs::msg::dds_::Odometry_PubSubType>(topics::odom())),
         request(part.writer<vlrr_msgs::msg::dds_::MissionRequest_PubSubType>(topics::mission_request())),
-        viz({"vlrr-viz", "--qos", testing::source_dir() + "/qos/local.xml", "--domain",
+        viz({"vlrr-viz", "--qos", testing::local_qos(), "--domain",
              std::to_string(testing::test_domain()), "--log-level", "warn"}) {
     auto keep = [this](auto& v) {
       return [this, &v](const auto& s, const dds::SampleMeta&) {

@@ -4,6 +4,7 @@
 #include <chrono>
 
 #include "models/quadrotor.hpp"
+#include "participants/common/latency_compensation.hpp"
 #include "participants/common/convert.hpp"
 #include "participants/common/topics.hpp"
 
@@ -91,17 +92,9 @@ void ControllerNode::loop() {
       spdlog::info("no plan yet: holding at ({:.2f}, {:.2f}, {:.2f})", (*x)[0], (*x)[1], (*x)[2]);
     }
     // Latency compensation (see ControllerNodeParams).
-    double ahead = params_.predict_ahead_s;
-    if (params_.compensate_odom_age) ahead += std::max(0.0, static_cast<double>(now_ns - stamp) * 1e-9);
-    ahead = std::min(ahead, params_.max_prediction_s);
-    models::State xp = *x;
-    for (double left = ahead; left > 1e-6;) {
-      const double dt = std::min(left, 0.005);
-      xp = models::rk4_step(vehicle_, xp, u_last, dt);
-      models::normalize_quaternion(xp);
-      left -= dt;
-    }
-    if (!xp.allFinite()) xp = *x;
+    const models::State xp =
+        predict_for_command(vehicle_, *x, u_last, static_cast<double>(now_ns - stamp) * 1e-9, params_.predict_ahead_s,
+                            params_.compensate_odom_age, params_.max_prediction_s);
     models::Input u = controller_->update(t + params_.predict_ahead_s, xp);
     if (!u.allFinite()) {
       u = models::hover_input(vehicle_);

@@ -28,6 +28,8 @@ std::string source_dir() {
 
 int test_domain() { return 1 + static_cast<int>(getpid() % 200); }
 
+std::string local_qos() { return source_dir() + "/qos/local.xml"; }
+
 Process::Process(std::vector<std::string> argv, std::map<std::string, std::string> env) {
   if (argv.empty()) throw std::invalid_argument("Process: empty argv");
   if (argv[0].find('/') == std::string::npos) argv[0] = bin(argv[0]);

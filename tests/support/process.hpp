@@ -45,6 +45,8 @@ std::string bin(const std::string& name);
 std::string source_dir();
 // A DDS domain id of this test process's own, so parallel tests do not see each other.
 int test_domain();
+// qos/local.xml of the source tree: the profile every multi-process test runs with.
+std::string local_qos();
 using vlrr::eventually;
 
 }  // namespace vlrr::testing

@@ -24,19 +24,19 @@ MocapIngest::MocapIngest(MocapConfig config)
 
 double MocapIngest::sample_time(std::uint32_t frame_number, const std::optional<double>& source_time_s,
                                 double t_receive_s, bool resync) {
-  if (cfg_.stream_rate_hz > 0) {
-    if (!have_base_ || resync) {
-      have_base_ = true;
-      base_frame_ = frame_number;
-      frames_since_base_ = 0;
-    } else {
-      frames_since_base_ += static_cast<std::int32_t>(frame_number - last_frame_);
-    }
-    last_frame_ = frame_number;
-    return static_cast<double>(frames_since_base_) / cfg_.stream_rate_hz;
+  // Frames since the stream (re)started: what both frame-number time bases count.
+  const bool restart = !have_base_ || resync;
+  const std::int32_t df = restart ? 0 : static_cast<std::int32_t>(frame_number - last_frame_);
+  if (restart) {
+    have_base_ = true;
+    frames_since_base_ = 0;
+    base_receive_s_ = t_receive_s;
   }
+  frames_since_base_ += df;
+  last_frame_ = frame_number;
+  if (cfg_.stream_rate_hz > 0) return static_cast<double>(frames_since_base_) / cfg_.stream_rate_hz;
   if (source_time_s) return *source_time_s;
-  return auto_rate_time(frame_number, t_receive_s, resync);
+  return auto_rate_time(df, t_receive_s, restart);
 }
 
 // Rate unknown and no source timestamp (Vicon's datastream carries none): the frame rate is
@@ -47,21 +47,13 @@ double MocapIngest::sample_time(std::uint32_t frame_number, const std::optional<
 // millimetre of noise over 0.1 ms is a velocity of 10 m/s (seen: 800 m/s and 300 rad/s in a
 // loaded mission, and the fallback flipped the vehicle on it). Frozen after
 // kRateWindowS; kept across resyncs (the camera rate does not change).
-double MocapIngest::auto_rate_time(std::uint32_t frame_number, double t_receive_s, bool resync) {
+double MocapIngest::auto_rate_time(std::int32_t df, double t_receive_s, bool restart) {
   constexpr double kMinWindowS = 0.05, kRateWindowS = 2.0;
   constexpr int kMinFrames = 5;
-  if (!have_base_ || resync) {
-    have_base_ = true;
-    base_frame_ = frame_number;
-    frames_since_base_ = 0;
-    base_receive_s_ = t_receive_s;
-    last_frame_ = frame_number;
+  if (restart) {
     auto_t_s_ = t_receive_s;
     return auto_t_s_;
   }
-  const std::int32_t df = static_cast<std::int32_t>(frame_number - last_frame_);
-  frames_since_base_ += df;
-  last_frame_ = frame_number;
   const double window = t_receive_s - base_receive_s_;
   if (!rate_frozen_ && window >= kMinWindowS && frames_since_base_ >= kMinFrames) {
     measured_rate_hz_ = static_cast<double>(frames_since_base_) / window;

@@ -55,6 +55,8 @@ class MocapIngest {
  private:
   double sample_time(std::uint32_t frame_number, const std::optional<double>& source_time_s, double t_receive_s,
                      bool resync);
+  // df: frames since the previous call; restart: the stream (re)started with this frame.
+  double auto_rate_time(std::int32_t df, double t_receive_s, bool restart);
 
   MocapConfig cfg_;
   EulerConvention euler_;
@@ -65,11 +67,9 @@ class MocapIngest {
   MocapSample out_;
   bool have_out_ = false;
   bool have_base_ = false;
-  std::uint32_t base_frame_ = 0;
   std::int64_t frames_since_base_ = 0;
   std::uint32_t last_frame_ = 0;
-  double auto_rate_time(std::uint32_t frame_number, double t_receive_s, bool resync);
-  double base_receive_s_ = 0.0;
+  double base_receive_s_ = 0.0;  // [s] receive time of the frame the count restarted at
   double auto_t_s_ = 0.0;
   double measured_rate_hz_ = 0.0;
   bool rate_frozen_ = false;

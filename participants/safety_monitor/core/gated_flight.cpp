@@ -1,5 +1,6 @@
 #include "participants/safety_monitor/core/gated_flight.hpp"
 
+#include "participants/common/latency_compensation.hpp"
 #include "participants/common/obstacle_cylinders.hpp"
 
 #include <algorithm>
@@ -103,7 +104,6 @@ GatedResult fly_gated(control::Controller& controller, const control::Mission& m
   bool in_keep_out = false;
   MonitorState prev_state = MonitorState::kWaiting;
   double brake_start_z = 0.0;
-  bool in_brake = false;
   r.max_z_m = x0[kP + 2];
 
   const long steps = static_cast<long>(std::ceil(o.timeout_s / o.step_s));
@@ -127,10 +127,9 @@ GatedResult fly_gated(control::Controller& controller, const control::Mission& m
     if (t >= next_ctl - 1e-12 && !ctl_stalls.stalled(t)) {
       next_ctl = std::max(next_ctl + ctl_period, t + 0.5 * ctl_period);
       if (ctl_odom) {
-        const double ahead = std::min(o.max_prediction_s, t - ctl_odom->stamp_s + o.predict_ahead_s);
-        const models::State xp = monitor.rules().propagate({ctl_odom->stamp_s, ctl_odom->x}, ctl_last,
-                                                           ctl_odom->stamp_s + ahead);
-        models::Input u = controller.update(t + o.predict_ahead_s, xp.allFinite() ? xp : ctl_odom->x);
+        const models::State xp = control::predict_for_command(vp, ctl_odom->x, ctl_last, t - ctl_odom->stamp_s,
+                                                              o.predict_ahead_s, true, o.max_prediction_s);
+        models::Input u = controller.update(t + o.predict_ahead_s, xp);
         if (!u.allFinite()) u = models::hover_input(vp);
         ctl_last = u;
         const double at = t + f.proposal_latency_s + f.proposal_jitter_s * unit(rng);
@@ -165,12 +164,7 @@ GatedResult fly_gated(control::Controller& controller, const control::Mission& m
         if (out.state == MonitorState::kBrake && prev_state == MonitorState::kPass) {
           ++r.brake_episodes;
         }
-        if (out.state == MonitorState::kBrake && prev_state != MonitorState::kBrake) {
-          in_brake = true;
-          brake_start_z = x[kP + 2];
-        } else if (out.state != MonitorState::kBrake) {
-          in_brake = false;
-        }
+        if (out.state == MonitorState::kBrake && prev_state != MonitorState::kBrake) brake_start_z = x[kP + 2];
         prev_state = out.state;
       }
     }
@@ -183,7 +177,7 @@ GatedResult fly_gated(control::Controller& controller, const control::Mission& m
     plant.step(u, o.step_s);
     const Eigen::Vector3d p = plant.state().segment<3>(kP);
     r.max_z_m = std::max(r.max_z_m, p.z());
-    if (in_brake) r.max_brake_climb_m = std::max(r.max_brake_climb_m, p.z() - brake_start_z);
+    if (prev_state == MonitorState::kBrake) r.max_brake_climb_m = std::max(r.max_brake_climb_m, p.z() - brake_start_z);
     const bool inside = monitor.rules().in_keep_out(p);
     if (inside && !in_keep_out) ++r.keep_out_entries;
     in_keep_out = inside;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "models/propagate.hpp"
+
 namespace vlrr::safety {
 
 using models::kP;
@@ -65,11 +67,9 @@ void SafetyMonitor::update_estimate(double now_s) {
   }
   if (!have_est_) return;
   // Dead-reckon with the command in force (the monitor's own output: known exactly).
-  while (now_s - t_est_ > 1e-9) {
-    const double dt = std::min(now_s - t_est_, 0.01);
-    x_est_ = models::rk4_step(vp_, x_est_, u_applied_, dt);
-    models::normalize_quaternion(x_est_);
-    t_est_ += dt;
+  if (now_s - t_est_ > 1e-9) {
+    x_est_ = models::propagate(vp_, x_est_, u_applied_, now_s - t_est_, 0.01);
+    t_est_ = now_s;
   }
   if (!x_est_.allFinite()) {  // cannot happen with finite commands; never fly on garbage
     x_est_ = odom_->x;

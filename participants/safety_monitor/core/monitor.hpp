@@ -73,6 +73,9 @@ struct MonitorStatus {
 class SafetyMonitor {
  public:
   SafetyMonitor(const SafetyParams& p, const models::VehicleParams& vp);
+  // The fallback's brake holds a function of rules_ (Rules::hold_point_fn): not copyable.
+  SafetyMonitor(const SafetyMonitor&) = delete;
+  SafetyMonitor& operator=(const SafetyMonitor&) = delete;
 
   void set_obstacles(std::vector<control::Obstacle> obstacles);
   void set_mission(const control::Mission& mission) { set_obstacles(mission.obstacles); }

@@ -28,6 +28,23 @@ MotorCommand cmd_at(double t, std::uint64_t seq, const models::Input& u = models
   return c;
 }
 
+// An obstacle 1 m ahead of a vehicle hovering at (0, 0, 1); one safe proposal at t = 0.
+TickOutput hover_near_obstacle(SafetyMonitor& m, std::uint64_t& seq) {
+  m.set_obstacles({{1.0, 0.0, 0.10, 1.8}});
+  m.on_odometry(odom_at(0.0, {0, 0, 1}));
+  m.on_proposal(cmd_at(0.0, ++seq));
+  return m.tick(0.0);
+}
+
+// 10 ms on, at 2 m/s toward the obstacle, a proposal with a 5 N difference between the
+// motor pairs: tips over toward the obstacle.
+TickOutput tip_toward_obstacle(SafetyMonitor& m, double& t, std::uint64_t& seq) {
+  t += 0.01;
+  m.on_odometry(odom_at(t, {0, 0, 1}, 2.0));
+  m.on_proposal(cmd_at(t, ++seq, models::Input(1.0, 1.0, 3.0, 3.0)));
+  return m.tick(t);
+}
+
 TEST(Monitor, GivenNoOdometryWhenTickedThenWaitingWithMotorsAtMinimum) {
   SafetyMonitor m(SafetyParams{}, kVp);
   m.on_proposal(cmd_at(0.0, 1));
@@ -69,17 +86,10 @@ TEST(Monitor, GivenSafeProposalWhenTickedThenPassedThroughUnchanged) {
 TEST(Monitor, GivenVetoWhenProposalsTurnSafeThenFallbackHoldsUntilHysteresisHasPassed) {
   SafetyParams p;
   SafetyMonitor m(p, kVp);
-  m.set_obstacles({{1.0, 0.0, 0.10, 1.8}});
   double t = 0.0;
   std::uint64_t seq = 0;
-  m.on_odometry(odom_at(t, {0, 0, 1}));
-  m.on_proposal(cmd_at(t, ++seq));
-  ASSERT_EQ(m.tick(t).state, MonitorState::kPass);
-  // A proposal with a 5 N difference between the motor pairs: tips over toward the obstacle
-  t += 0.01;
-  m.on_odometry(odom_at(t, {0, 0, 1}, 2.0));
-  m.on_proposal(cmd_at(t, ++seq, models::Input(1.0, 1.0, 3.0, 3.0)));
-  TickOutput out = m.tick(t);
+  ASSERT_EQ(hover_near_obstacle(m, seq).state, MonitorState::kPass);
+  TickOutput out = tip_toward_obstacle(m, t, seq);
   EXPECT_EQ(out.state, MonitorState::kBrake);
   EXPECT_FALSE(out.from_proposal);
   EXPECT_TRUE(out.reasons & kKeepOut);
@@ -112,17 +122,11 @@ TEST(Monitor, GivenVetoForLatenessAloneWhenProposalsFreshAgainThenTheShortHyster
   ASSERT_LT(p.late_hysteresis_s + 0.05, p.hysteresis_s);
   auto resume_after = [&](bool also_keep_out) {
     SafetyMonitor m(p, kVp);
-    m.set_obstacles({{1.0, 0.0, 0.10, 1.8}});
     double t = 0.0;
     std::uint64_t seq = 0;
-    m.on_odometry(odom_at(t, {0, 0, 1}));
-    m.on_proposal(cmd_at(t, ++seq));
-    EXPECT_EQ(m.tick(t).state, MonitorState::kPass);
-    if (also_keep_out) {  // tips over toward the obstacle: KEEP_OUT
-      t += 0.01;
-      m.on_odometry(odom_at(t, {0, 0, 1}, 2.0));
-      m.on_proposal(cmd_at(t, ++seq, models::Input(1.0, 1.0, 3.0, 3.0)));
-      EXPECT_TRUE(m.tick(t).reasons & kKeepOut);
+    EXPECT_EQ(hover_near_obstacle(m, seq).state, MonitorState::kPass);
+    if (also_keep_out) {
+      EXPECT_TRUE(tip_toward_obstacle(m, t, seq).reasons & kKeepOut);
     }
     for (int k = 0; k < 10; ++k) {  // 100 ms without a proposal
       t += 0.01;

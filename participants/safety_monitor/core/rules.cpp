@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "models/propagate.hpp"
 #include "participants/autopilot/core/planner.hpp"
 
 namespace vlrr::safety {
@@ -150,16 +151,9 @@ std::uint32_t Rules::check_path(const std::vector<control::PathPoint>& path) con
 }
 
 models::State Rules::propagate(const Odometry& odom, const models::Input& u, double now_s) const {
-  models::State x = odom.x;
-  double left = now_s - odom.stamp_s;
-  if (!(left > 0) || !u.allFinite()) return x;
-  while (left > 1e-9) {
-    const double dt = std::min(left, 0.01);
-    x = models::rk4_step(vp_, x, u, dt);
-    models::normalize_quaternion(x);
-    left -= dt;
-  }
-  return x;
+  const double left = now_s - odom.stamp_s;
+  if (!(left > 0) || !u.allFinite()) return odom.x;
+  return models::propagate(vp_, odom.x, u, left, 0.01);
 }
 
 Decision Rules::evaluate(const Odometry* odom, const MotorCommand* proposal,
