@@ -26,6 +26,7 @@
 #include <fstream>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -210,13 +211,17 @@ class Deployed {
   std::string logs() const {
     std::string s = "--- drone launcher:\n" + drone_->err() + "--- server launcher:\n" + server_->err();
     if (ground_) s += "--- ground (mission submit):\n" + ground_->err() + ground_->out();
+    // The event lines of every participant's log (the config dump at the top is indented
+    // or a bare section name; skipped), the last 25 of each.
     for (const std::string& p : {std::string("drone/logs/") + kController + ".log", std::string("drone/logs/safety_monitor.log"),
+                                std::string("drone/logs/simulator.log"), std::string("drone/logs/mocap_ingest.log"),
                                 std::string("server/logs/perception.log")}) {
       std::ifstream in(dir_ + "/" + p);
-      std::stringstream b;
-      b << in.rdbuf();
-      const std::string t = b.str();
-      s += std::string("--- ") + p + " (tail):\n" + t.substr(t.size() > 1500 ? t.size() - 1500 : 0);
+      std::vector<std::string> events;
+      for (std::string line; std::getline(in, line);)
+        if (!line.empty() && line[0] == '[') events.push_back(line.substr(0, 240));
+      s += "--- " + p + " (events, last 25 of " + std::to_string(events.size()) + "):\n";
+      for (std::size_t i = events.size() > 25 ? events.size() - 25 : 0; i < events.size(); ++i) s += events[i] + "\n";
     }
     return s;
   }

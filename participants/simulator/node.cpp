@@ -30,8 +30,12 @@ SimulatorNode::SimulatorNode(const NodeContext& ctx, const SimConfig& config)
   truth_ = &ctx_.participant.writer<nav_msgs::msg::dds_::Odometry_PubSubType>(topics::sim_truth());
   ctx_.participant.reader<vlrr_msgs::msg::dds_::MotorCommand_PubSubType>(
       topics::control_approved(), [this](const vlrr_msgs::msg::dds_::MotorCommand_& m, const dds::SampleMeta&) {
+        // Stamped on arrival: a physics loop descheduled for a while (a loaded machine)
+        // then applies it from when it came, and does not cut the motors for its own stall.
+        const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
         std::lock_guard<std::mutex> l(cmd_mutex_);
         pending_cmd_ = convert::from_motor_command(m);
+        pending_cmd_t_ = t;
       });
   spdlog::info("simulating from ({:.2f}, {:.2f}, {:.2f}) with {} obstacles; Vicon stream to {}:{} at {} Hz as '{}'",
                w.start.x(), w.start.y(), w.start.z(), w.obstacles.size(), cfg_.mocap.address, cfg_.mocap.port,
@@ -49,7 +53,7 @@ SimulatorNode::~SimulatorNode() {
 
 void SimulatorNode::loop() {
   using clock = std::chrono::steady_clock;
-  const auto t0 = clock::now();
+  const auto t0 = t0_;
   const auto period = std::chrono::duration<double>(1.0 / cfg_.physics_rate_hz);
   const double truth_period = cfg_.truth_rate_hz > 0 ? 1.0 / cfg_.truth_rate_hz : 1e18;
   double next_truth = 0.0;
@@ -62,7 +66,7 @@ void SimulatorNode::loop() {
     {
       std::lock_guard<std::mutex> l(cmd_mutex_);
       if (pending_cmd_) {
-        core_->command(*pending_cmd_, t);
+        core_->command(*pending_cmd_, std::min(pending_cmd_t_, t));
         pending_cmd_.reset();
       }
     }

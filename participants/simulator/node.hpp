@@ -4,6 +4,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -31,6 +32,8 @@ class SimulatorNode {
   dds::Writer<nav_msgs::msg::dds_::Odometry_>* truth_ = nullptr;
   std::mutex cmd_mutex_;
   std::optional<models::Input> pending_cmd_;
+  double pending_cmd_t_ = 0.0;  // [s] since t0_: when the command arrived (the reader's thread)
+  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };

@@ -72,6 +72,35 @@ TEST_P(Flight, GivenSceneWhenFlownInLockstepThenCompletesWithoutCollisionWithinB
               percentile(std::vector<double>(r.iterations.begin(), r.iterations.end()), 0.5));
 }
 
+// A lab flight starts on the floor: the NMPC takes off (the climb bound below the minimum
+// altitude, OcpParams::climb_accel_mps2) and flies scene 1 from there.
+TEST(FlightFromFloor, GivenVehicleOnTheFloorWhenSceneOneFlownThenTakesOffAndCompletes) {
+  NmpcParams p = nmpc_preset("paper");
+  p.solver.max_cpu_time_s = 30.0;
+  p.solver.max_cpu_time_cold_s = 30.0;
+  const Scene scene = load_scene(source_dir() + "/scenes/scene1.yaml");
+  const models::VehicleParams vehicle;
+  NmpcController ctl(p, vehicle);
+  LockstepOptions opt;
+  opt.record_trajectory = true;
+  models::State x0 = start_state(scene);
+  x0[models::kP + 2] = 0.0;
+  const LockstepResult r = fly_lockstep(ctl, mission_from_scene(scene), x0, vehicle, opt);
+  ASSERT_TRUE(r.completed) << "reached " << r.targets_reached << "/" << r.targets_total << "; first fallback: "
+                           << r.first_fallback;
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_LE(r.max_keep_out_violation_m, 0.0);
+  EXPECT_EQ(r.plant_failures, 0);
+  EXPECT_LE(r.fallbacks, 60) << "first: " << r.first_fallback;
+  ASSERT_FALSE(r.trajectory.empty());
+  double z_at_1s = 0.0;
+  for (const auto& s : r.trajectory)
+    if (s.t_s <= 1.0) z_at_1s = s.x[models::kP + 2];
+  EXPECT_GT(z_at_1s, 0.25) << "off the floor within a second";
+  std::printf("[ flight   ] paper scene1 from the floor: %.2f s, z at 1 s %.2f m, %d fallbacks\n", r.flight_time_s,
+              z_at_1s, r.fallbacks);
+}
+
 INSTANTIATE_TEST_SUITE_P(Scenes, Flight,
                          testing::Values(FlightCase{"default", "scene1", 5.0, 40}, FlightCase{"default", "scene2", 6.0, 30},
                                          FlightCase{"paper", "scene1", 10.5, 46}, FlightCase{"paper", "scene2", 14.0, 42}),

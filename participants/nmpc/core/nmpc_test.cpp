@@ -604,6 +604,82 @@ TEST(OcpSolver, GivenVehicleCommittedIntoKeepOutMarginWhenSolvedThenFeasibleFrom
   }
 }
 
+TEST(OcpSolver, GivenVehicleOnTheFloorWhenSolvedThenClimbBoundIsReachableAndPlanTakesOff) {
+  // On the floor at rest (a lab's take-off, or a vehicle the motors' cut brought down):
+  // one dt of full thrust lifts it ~0.1 m, so a flat 0.25 m bound on node 1 is infeasible
+  // and the vehicle could never leave the floor. Below the minimum altitude the bound is
+  // the climb of OcpParams::climb_accel_mps2 from the measured height and velocity.
+  const models::VehicleParams vp;
+  for (const std::string preset : {"paper", "default"}) {
+    SCOPED_TRACE(preset);
+    NmpcParams p = uncapped(nmpc_preset(preset));
+    OcpSolver s(p.ocp, p.solver, vp);
+    s.set_world(OcpWorld{});
+    const models::State x0 = models::hover_state(Eigen::Vector3d(0.3, -0.2, 0.0));
+    const Reference ref = Reference::hover_at(Eigen::Vector3d(0.3, -0.2, 1.0), p.ocp.N);
+    const SolveResult res = s.solve(0.0, x0, ref);
+    ASSERT_TRUE(res.usable) << res.text << " (violation " << res.max_violation << ")";
+    const Plan& plan = s.plan();
+    EXPECT_GT(plan.u.front().sum(), vp.weight_N()) << "the first input lifts";
+    for (std::size_t k = 1; k < plan.x.size(); ++k) {
+      const double t = static_cast<double>(k) * p.ocp.dt_s;
+      const double bound = std::min(p.ocp.min_altitude_m, 0.5 * p.ocp.climb_accel_mps2 * t * t);
+      EXPECT_GE(plan.x[k][kP + 2], bound - 1e-4) << "node " << k;
+    }
+    EXPECT_GE(plan.x.back()[kP + 2], p.ocp.min_altitude_m - 1e-4) << "the bound is the minimum altitude once reachable";
+    {  // A climb faster than the motors can fly: the flat bound from node 1, infeasible.
+      NmpcParams flat = p;
+      flat.ocp.climb_accel_mps2 = 1000.0;
+      OcpSolver sf(flat.ocp, flat.solver, vp);
+      sf.set_world(OcpWorld{});
+      EXPECT_FALSE(sf.solve(0.0, x0, ref).usable);
+    }
+    // Falling toward the floor from 0.3 m at 1.5 m/s: the bound follows what a climb from
+    // there still reaches (never below the floor), so the NLP stays feasible and brakes.
+    models::State xf = models::hover_state(Eigen::Vector3d(0.0, 0.0, 0.3));
+    xf[kV + 2] = -1.5;
+    OcpSolver f(p.ocp, p.solver, vp);
+    f.set_world(OcpWorld{});
+    const SolveResult rf = f.solve(0.0, xf, ref);
+    ASSERT_TRUE(rf.usable) << rf.text << " (violation " << rf.max_violation << ")";
+    EXPECT_GT(f.plan().u.front().sum(), vp.weight_N()) << "brakes the fall";
+    for (const auto& x : f.plan().x) EXPECT_GE(x[kP + 2], -1e-4);
+  }
+}
+
+TEST(OcpSolver, GivenWarmStartStuckWhenUnusableForCountThenNextSolveIsColdAndUsable) {
+  // A warm start far from the measured state (the plan of a vehicle that has since been
+  // carried 2 m away), one iteration per warm solve, capped iterates not continued: every
+  // warm solve fails the same way. After cold_after_failures of them the next is cold.
+  const models::VehicleParams vp;
+  for (const int after : {3, 0}) {
+    SCOPED_TRACE(after);
+    NmpcParams p = uncapped(nmpc_preset("paper"));
+    p.solver.max_iter = 1;
+    p.solver.continue_capped = false;
+    p.solver.cold_after_failures = after;
+    OcpSolver s(p.ocp, p.solver, vp);
+    s.set_world(OcpWorld{});
+    const models::State x0 = models::hover_state(Eigen::Vector3d(0.0, 0.0, 1.0));
+    const Reference ref = Reference::hover_at(Eigen::Vector3d(0.5, 0.0, 1.0), p.ocp.N);
+    ASSERT_TRUE(s.solve(0.0, x0, ref).usable);
+    WarmStart stuck = s.warm_start();
+    for (int k = 0; k <= p.ocp.N; ++k) stuck.z[static_cast<std::size_t>(k * (models::kNx + models::kNu))] += 2.0;
+    s.set_warm_start(stuck);
+    const models::State far = models::hover_state(Eigen::Vector3d(-1.5, 0.5, 1.2));
+    for (int i = 0; i < 3; ++i) {
+      const SolveResult r = s.solve(0.01 * (i + 1), far, ref);
+      EXPECT_FALSE(r.usable) << "warm solve " << i << ": " << r.text;
+      EXPECT_EQ(r.text.find("next solve cold") != std::string::npos, after > 0 && i == 2) << r.text;
+    }
+    const SolveResult next = s.solve(0.04, far, ref);
+    EXPECT_EQ(next.usable, after > 0) << next.text << " (" << next.iterations << " iterations)";
+    if (after > 0) {
+      EXPECT_GT(next.iterations, 1) << "a cold solve (max_iter_cold), not the one-iteration warm one";
+    }
+  }
+}
+
 TEST(OcpSolver, GivenPlanWhenInputQueriedThenHeldPiecewiseConstant) {
   Solved s = solve_hover_to("paper");
   const Plan& p = s.solver->plan();

@@ -141,6 +141,7 @@ void OcpNlp::configure(const OcpWorld& world) {
   p_lo_ = world.arena_min_W + Eigen::Vector3d(shrink, shrink, 0.0);
   p_hi_ = world.arena_max_W - Eigen::Vector3d(shrink, shrink, shrink);
   p_lo_.z() = std::max(world.arena_min_W.z(), ocp_.min_altitude_m);
+  floor_z_ = world.arena_min_W.z();
   for (int i = 0; i < 3; ++i)
     if (p_lo_[i] > p_hi_[i]) p_lo_[i] = p_hi_[i] = 0.5 * (world.arena_min_W[i] + world.arena_max_W[i]);
 
@@ -290,6 +291,7 @@ bool OcpNlp::get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag
 
 bool OcpNlp::get_bounds_info(Index, Number* x_l, Number* x_u, Index, Number* g_l, Number* g_u) {
   const double sq = std::sin(0.5 * ocp_.tilt_max_deg * M_PI / 180.0);
+  const double z0 = x_meas_[kP + 2], vz0 = x_meas_[kV + 2];
   for (int k = 0; k <= N_; ++k) {
     double* lo = x_l + xi(k);
     double* hi = x_u + xi(k);
@@ -305,6 +307,10 @@ bool OcpNlp::get_bounds_info(Index, Number* x_l, Number* x_u, Index, Number* g_l
         lo[kV + i] = -ocp_.velocity_max_mps;
         hi[kV + i] = ocp_.velocity_max_mps;
       }
+      // Below the minimum altitude: only what a climb reaches by t_k (see climb_accel_mps2).
+      const double t = k * ocp_.dt_s;
+      const double reach = z0 + vz0 * t + 0.5 * ocp_.climb_accel_mps2 * t * t;
+      if (reach < lo[kP + 2] && p_lo_.z() < p_hi_.z()) lo[kP + 2] = std::max(floor_z_, reach);
       lo[kQ + 0] = -kInf;
       hi[kQ + 0] = kInf;
       lo[kQ + 1] = lo[kQ + 2] = -sq;
@@ -617,7 +623,10 @@ void OcpSolver::set_world(const OcpWorld& world) {
   structure_dirty_ = true;
 }
 
-void OcpSolver::reset() { ipopt_->have = false; }
+void OcpSolver::reset() {
+  ipopt_->have = false;
+  unusable_in_row_ = 0;
+}
 
 WarmStart OcpSolver::warm_start() const {
   WarmStart ws;
@@ -800,6 +809,12 @@ SolveResult OcpSolver::solve(double t_s, const models::State& x0, const Referenc
     ipopt_->lam = nlp.lambda();
     ipopt_->have = true;
     ipopt_->t0 = t_s;
+  }
+  unusable_in_row_ = res.usable ? 0 : unusable_in_row_ + 1;
+  if (solver_.cold_after_failures > 0 && unusable_in_row_ >= solver_.cold_after_failures) {
+    ipopt_->have = false;  // the next solve starts cold
+    unusable_in_row_ = 0;
+    res.text += "; next solve cold";
   }
   return res;
 }

@@ -9,7 +9,8 @@
 //        x_0 = x_measured                 (equal bounds, or 13 equality rows)
 //        d_kj² >= (r_j + r_vehicle + margin)²   k >= first node  (keep-out, optional)
 //        motor forces in [min, max]; on nodes 1..N: arena box shrunk by the vehicle radius,
-//        z >= min altitude, |q_x|, |q_y| <= sin(tilt/2), body-rate and velocity limits.
+//        z >= min altitude (below it: a reachable climb, OcpParams::climb_accel_mps2),
+//        |q_x|, |q_y| <= sin(tilt/2), body-rate and velocity limits.
 //   d_kj is the horizontal distance of node k to obstacle j's axis.
 // Derivatives: exact and sparse. The sparsity of [A B] and of the RK4 Hessian is probed
 // once from models' exact derivatives at generic points (structurally zero entries are
@@ -126,6 +127,7 @@ class OcpSolver {
   struct IpoptState;
   std::unique_ptr<IpoptState> ipopt_;
   Plan plan_;
+  int unusable_in_row_ = 0;  // see SolverParams::cold_after_failures
   bool structure_dirty_ = true;
 };
 

@@ -98,6 +98,7 @@ class OcpNlp : public Ipopt::TNLP {
   // World.
   std::vector<std::array<double, 3>> obstacles_;  // x, y, keep-out radius² (vehicle radius and margin in)
   Eigen::Vector3d p_lo_{0, 0, 0}, p_hi_{0, 0, 0};
+  double floor_z_ = 0.0;  // [m] the arena's floor (the climb bound never goes below it)
   int ko_first_ = 1;
   double chord_c2_ = 0.0;  // (keep_out_chord_factor·dt)²; 0: the keep-out rows see positions only
   // Data.

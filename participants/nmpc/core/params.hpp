@@ -55,6 +55,13 @@ struct OcpParams {
 
   // State bounds on nodes 1..N (node 0 is the measured state).
   double min_altitude_m = 0.25;  // [m] above the floor
+  // Below the minimum altitude (on the floor before take-off, or pushed down), the bound on
+  // node k is only what a climb at this acceleration from the measured height and vertical
+  // velocity reaches by t_k (never above min_altitude_m, never below the floor): node 1 is
+  // fixed by x_0 to within a few centimetres, so a flat 0.25 m bound from the floor is
+  // infeasible and the vehicle could never take off. 4.9 m/s² (g/2) is what full thrust
+  // (3·weight) still gives at 60° tilt.
+  double climb_accel_mps2 = 4.9;
   double arena_margin_m = 0.05;  // [m] extra to the vehicle radius inside the arena box (the monitor's fence has none)
   double tilt_max_deg = 60.0;    // [deg] per axis: |q_x|, |q_y| <= sin(tilt/2)
   double rate_max_rps = 8.0;     // [rad/s] roll and pitch rate
@@ -78,6 +85,7 @@ struct OcpParams {
     v("keep_out_first_node", keep_out_first_node, in_range(1, 200));
     v("keep_out_chord_factor", keep_out_chord_factor, in_range(0.0, 2.0));
     v("min_altitude_m", min_altitude_m, at_least(0.0));
+    v("climb_accel_mps2", climb_accel_mps2, at_least(0.0));
     v("arena_margin_m", arena_margin_m, at_least(0.0));
     v("tilt_max_deg", tilt_max_deg, in_range(1.0, 89.0));
     v("rate_max_rps", rate_max_rps, greater_than(0.0));
@@ -133,6 +141,12 @@ struct SolverParams {
   // and multipliers, shifted in time), while the previous accepted plan is flown; off: the
   // next solve starts again from the last accepted solution.
   bool continue_capped = true;
+  // After this many unusable solves in a row the next solve starts cold (hover at the
+  // measured state, max_iter_cold): a warm start stuck in an infeasible basin (an iterate
+  // from before the vehicle fell, was pushed, or the mission changed) is not kept for ever.
+  // 25 ticks (0.25 s at 100 Hz) is above the longest run of capped solves after a target
+  // switch in the scene lockstep flights. 0: never.
+  int cold_after_failures = 25;
   int mumps_mem_percent = 5;
   int mumps_permuting_scaling = 7;  // MUMPS ICNTL(6) (Ipopt default 7)
   int mumps_pivot_order = 7;        // MUMPS ICNTL(7) (Ipopt default 7)
@@ -165,6 +179,7 @@ struct SolverParams {
     v("warm_start_duals", warm_start_duals);
     v("usable_violation", usable_violation, greater_than(0.0));
     v("continue_capped", continue_capped);
+    v("cold_after_failures", cold_after_failures, in_range(0, 100000));
     v("mumps_mem_percent", mumps_mem_percent, in_range(1, 1000));
     v("mumps_permuting_scaling", mumps_permuting_scaling, in_range(0, 7));
     v("mumps_pivot_order", mumps_pivot_order, in_range(0, 7));
