@@ -4,7 +4,13 @@
      participant come from a second file chosen with -(-)qos (default.xml, local.xml, ...). -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
-    <!-- Mission request and plan, safety status: late joiners get the latest sample. -->
+    <!-- Mission request and plan, safety status: late joiners get the latest sample.
+         Heartbeat every 100 ms (Fast DDS: 3 s): a reader that matches just after the
+         sample was written (a perception starting after the operator submitted, a bag
+         recorder that discovered the plan's writer late) asks for it at the next heartbeat,
+         and its first acknack, sent before the writer matched it, is lost. Measured with
+         `vlrr mission run` and a `vlrr bag record` of all topics: the request reached perception 3.1 s
+         after it was written, the plan reached the recorder 2.9 s after the NMPC had it. -->
     <data_writer profile_name="reliable_transient_local">
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
       <topic><historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos></topic>
@@ -12,6 +18,9 @@
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+      </times>
     </data_writer>
     <data_reader profile_name="reliable_transient_local">
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>

@@ -185,6 +185,7 @@ Recording& recording(const std::string& preset, bool deterministic = false, uint
 class RemoveRecordings : public ::testing::Environment {
  public:
   void TearDown() override {
+    if (std::getenv("VLRR_KEEP_RECORDINGS")) return;  // to look into a failure
     for (const char* preset : {"default", "paper_iter"})
       fs::remove_all("/tmp/vlrr_replay_" + std::to_string(getpid()) + "_" + preset);
   }
@@ -196,6 +197,7 @@ struct Heard {
   std::mutex mutex;
   std::vector<Command> approved, proposed;
   std::vector<vlrr_msgs::msg::dds_::SafetyStatus_> status;
+  std::string log;  // the replayed participant's event lines (config dump left out)
 };
 
 // Starts `participant` (with --use-sim-time and its mission config), plays `topics` of
@@ -230,6 +232,10 @@ void replay(const std::string& exe, const std::string& config, const std::string
   node.signal(SIGTERM);
   ASSERT_TRUE(node.wait(10.0)) << exe << " did not stop on SIGTERM";
   EXPECT_EQ(node.exit_code(), 0) << node.err();
+  std::istringstream lines(node.err() + node.out());
+  std::lock_guard<std::mutex> l(heard.mutex);
+  for (std::string line; std::getline(lines, line);)
+    if (!line.empty() && line[0] == '[') heard.log += line.substr(0, 200) + "\n";
 }
 
 const std::vector<std::string> kMonitorInputs = {"/vlrr/odom", "/vlrr/mission/plan", "/vlrr/control/proposed",
@@ -301,7 +307,10 @@ TEST(Replay, GivenRecordedFlightWhenReplayedIntoMonitorThenVerdictsMatch) {
 
 // (b) GIVEN the recorded paper-preset flight WHEN its odometry and plan are replayed into a
 // fresh NMPC THEN its commands follow the recorded ones: the same at the same (recorded)
-// time for most of the flight (measured: median 0.035-0.13 N, 62-88 % within 0.2 N).
+// time for most of the flight (measured: median 0.035-0.13 N, 62-88 % within 0.2 N; since
+// the node keeps a plan that comes before the first odometry: 0.002 N, 98 %. Perception
+// answering in 10 ms put the plan ahead of the odometry in the bag, and the replayed NMPC
+// dropped it: median 2.0 N, as against a wrong target).
 // The flight is recorded with solves capped by iterations only (see recording()); what
 // is left is which odometry sample each 100 Hz tick saw. With CPU-time caps (the mission
 // default) the same replay measured median 0.11-2.0 N: a capped solve warm-starts the next
@@ -339,7 +348,7 @@ TEST(Replay, GivenRecordedFlightWhenReplayedIntoNmpcThenCommandsMatch) {
               err_N.size(), median, 100 * within);
   // Against a wrong model, frame or target the same comparison gives a median of 2-3 N and
   // 3-9 % within 0.2 N.
-  EXPECT_LT(median, 0.25);
+  EXPECT_LT(median, 0.25) << "replayed NMPC's log:\n" << heard.log << "recorded mission: " << r.out;
   EXPECT_GE(within, 0.45);
 }
 

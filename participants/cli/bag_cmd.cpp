@@ -293,6 +293,25 @@ int do_record(RecordArgs& a, Shutdown& sd) {
     dds::Discovery disc;
     dds::Participant p("vlrr_bag_record", a.common.qos(), &disc);
     Subscriptions subs(p, rec);
+    // The stack's latched topics (reliable, transient local: request, plan, markers, safety
+    // status, static TF) are subscribed now, not when their writer is discovered: a plan
+    // written while discovery is still under way (perception answers in 0.3 s) otherwise
+    // reaches the bag seconds late, stamped at its arrival, and a replay of the bag hands
+    // it to the NMPC that late (measured: 3.3 s after the live NMPC had it).
+    for (const topics::TopicSpec& spec : topics::all()) {
+      if (spec.profile != "reliable_transient_local" || (!a.all && !wanted.count(spec.ros_name))) continue;
+      dds::DiscoveredWriter w;
+      w.topic = topics::dds_topic_name(spec.ros_name);
+      w.type = topics::dds_type_name(spec.ros_type);
+      w.reliable = true;
+      w.transient_local = true;
+      try {
+        subs.subscribe(spec.ros_name, {w});
+      } catch (const std::exception& e) {
+        std::cerr << "vlrr bag record: warning: not recording " << spec.ros_name << ": " << e.what() << std::endl;
+        failed.insert(spec.ros_name);
+      }
+    }
     std::cerr << "vlrr bag record: recording to " << rec.uri() << " (" << (a.all ? "all topics" : "selected topics")
               << "); Ctrl-C stops" << std::endl;
     while (!sd.requested() && rec.error().empty()) {

@@ -1,8 +1,10 @@
 // vlrr: the stack's one CLI, with git-style subcommands (ARCHITECTURE.md, "Commands users run").
 #include "participants/cli/commands.hpp"
+#include "participants/common/memory.hpp"
 
 int main(int argc, char** argv) {
   vlrr::Shutdown shutdown;  // first: blocks SIGINT/SIGTERM before any thread exists
+  vlrr::keep_heap_mapped();  // photos and solves reuse mapped pages (memory.hpp)
   vlrr::init_logging("vlrr", "warn");
   CLI::App app("VLRR stack: vision-language informed NMPC for rapid UAV response, on Fast DDS", "vlrr");
   app.require_subcommand(1);

@@ -1,6 +1,6 @@
 # vlrr_core: config, clock, logging, shutdown, topic registry, IDL schema; no DDS.
 vlrr_add_library(vlrr_core
-  SOURCES config.cpp clock.cpp log.cpp shutdown.cpp topics.cpp idl_schema.cpp scene.cpp udp.cpp process.cpp
+  SOURCES config.cpp clock.cpp log.cpp shutdown.cpp topics.cpp idl_schema.cpp scene.cpp udp.cpp process.cpp memory.cpp
   DEPS vlrr_idl_text yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json Eigen3::Eigen Threads::Threads)
 
 # vlrr_dds: the participant runtime on Fast DDS (entities by profile, typed and raw types).
@@ -10,7 +10,7 @@ vlrr_add_library(vlrr_dds
 target_compile_definitions(vlrr_dds PRIVATE VLRR_SOURCE_QOS_DIR="${PROJECT_SOURCE_DIR}/qos")
 
 vlrr_add_test(test_config SOURCES config_test.cpp DEPS vlrr_core)
-vlrr_add_test(test_core SOURCES topics_test.cpp idl_schema_test.cpp shutdown_test.cpp clock_test.cpp DEPS vlrr_core)
+vlrr_add_test(test_core SOURCES topics_test.cpp idl_schema_test.cpp shutdown_test.cpp clock_test.cpp memory_test.cpp DEPS vlrr_core)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/scene_test.cpp)
   vlrr_add_test(test_scene SOURCES scene_test.cpp DEPS vlrr_core)
 endif()

@@ -69,8 +69,10 @@ void ControllerNode::loop() {
       std::lock_guard<std::mutex> l(mutex_);
       x = odom_;
       stamp = odom_stamp_ns_;
-      mission.swap(pending_mission_);
-      if (mission) plan_id_ = mission->request_id;
+      if (x) {  // a plan that came before the first odometry waits for it (it used to be dropped)
+        mission.swap(pending_mission_);
+        if (mission) plan_id_ = mission->request_id;
+      }
     }
     const double t = std::chrono::duration<double>(clock::now() - t0).count();
     const int64_t now_ns = ctx_.clock.now_ns();

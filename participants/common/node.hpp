@@ -20,6 +20,7 @@
 #include "participants/common/config.hpp"
 #include "participants/common/dds.hpp"
 #include "participants/common/log.hpp"
+#include "participants/common/memory.hpp"
 #include "participants/common/shutdown.hpp"
 
 namespace vlrr {
@@ -63,6 +64,7 @@ struct NodeContext {
 template <class Config, class Node>
 int run_participant(int argc, char** argv, const std::string& name, const std::string& description) {
   Shutdown shutdown;  // first: blocks the signals before any thread exists
+  keep_heap_mapped();  // before the first large buffer (memory.hpp)
   CLI::App app(description, "vlrr-" + name);
   CommonOptions opts;
   add_common_options(app, opts);

@@ -10,6 +10,8 @@
 #include <array>
 #include <cmath>
 #include <fstream>
+#include <functional>
+#include <limits>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -374,19 +376,46 @@ void detect_marked_boxes(const cv::Mat& hsv, MaskCache& masks, const PinholeCame
     std::vector<cv::Point> hull_roi;
     for (const auto& p : hull) hull_roi.emplace_back(p.x - bb.x, p.y - bb.y);
     cv::fillConvexPoly(inside, hull_roi, cv::Scalar(255));
-    std::vector<cv::Point2f> dark;
-    std::size_t inside_n = 0;
+    // Dark regions far thicker than any stroke (a mast's cap over the box, a dark object
+    // beside it) are occluders, not marking: their pixels, the thick core grown back by its
+    // own radius, count toward the box's solidity but not toward the X's fit.
+    cv::Mat dark_bb(bb.size(), CV_8U);
     for (int r = 0; r < bb.height; ++r) {
-      const uchar* ir = inside.ptr<uchar>(r);
       const uchar* mr = mask.ptr<uchar>(r + bb.y);
       const cv::Vec3b* hr = hsv.ptr<cv::Vec3b>(r + bb.y);
+      uchar* dr = dark_bb.ptr<uchar>(r);
+      for (int c = 0; c < bb.width; ++c) dr[c] = !mr[c + bb.x] && hr[c + bb.x][2] < dark_thr ? 255 : 0;
+    }
+    cv::Mat occluder = cv::Mat::zeros(bb.size(), CV_8U);
+    {
+      cv::Mat dist;
+      cv::distanceTransform(dark_bb, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+      const double thick_px = 0.6 * P.stroke_max_m / local_mpp(cam, hc, z);
+      double max_dist = 0;
+      cv::minMaxLoc(dist, nullptr, &max_dist);
+      if (max_dist > thick_px) {
+        const cv::Mat core = dist > thick_px;
+        const int g = static_cast<int>(std::ceil(max_dist)) + 1;
+        cv::dilate(core, occluder, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * g + 1, 2 * g + 1)));
+      }
+    }
+    std::vector<cv::Point2f> dark;
+    std::size_t inside_n = 0, occluded_n = 0;
+    for (int r = 0; r < bb.height; ++r) {
+      const uchar* ir = inside.ptr<uchar>(r);
+      const uchar* dr = dark_bb.ptr<uchar>(r);
+      const uchar* orow = occluder.ptr<uchar>(r);
       for (int c = 0; c < bb.width; ++c) {
         if (!ir[c]) continue;
         ++inside_n;
-        if (!mr[c + bb.x] && hr[c + bb.x][2] < dark_thr) dark.emplace_back(static_cast<float>(c + bb.x), static_cast<float>(r + bb.y));
+        if (!dr[c]) continue;
+        if (orow[c])
+          ++occluded_n;
+        else
+          dark.emplace_back(static_cast<float>(c + bb.x), static_cast<float>(r + bb.y));
       }
     }
-    const double solidity = static_cast<double>(yp.size() + dark.size()) / std::max<std::size_t>(1, inside_n);
+    const double solidity = static_cast<double>(yp.size() + dark.size() + occluded_n) / std::max<std::size_t>(1, inside_n);
     if (solidity < P.min_solidity) continue;
     const double side_px = std::sqrt(hull_area_px);
     const double thin_stroke_px = 0.015 / mpp;
@@ -558,7 +587,7 @@ std::optional<Anchor> mast_top_point(const cv::Mat& hsv, const PinholeCamera& ca
     if ((acc += hist[med]) * 2 >= roi.area()) break;
   cv::Mat dark, dist;
   cv::threshold(v, dark, P.mast_top_dark_ratio * med, 255, cv::THRESH_BINARY_INV);
-  cv::distanceTransform(dark, dist, cv::DIST_L2, 3);
+  cv::distanceTransform(dark, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);  // exact: the roundness test below squares its error
   cv::Mat core = dist >= 0.5 * r_px;
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(core, labels, stats, centroids, 8, CV_32S);
@@ -647,39 +676,106 @@ void detect_tripods(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& c
     }
     const int nt = static_cast<int>(tip_px.size());
     std::vector<bool> used(nt, false);
+    // How well the legs from `feet` reach a hub at height hh above pw (nothing: no hub pixel,
+    // or a "foot" next to the hub, i.e. a hull corner of the hub, not a foot).
+    const auto legs_score = [&](const Vector2d& pw, const std::vector<int>& feet, double hh) -> std::optional<double> {
+      const auto hub = cam.project(Vector3d(pw.x(), pw.y(), hh));
+      if (!hub) return std::nullopt;
+      for (int f : feet)
+        if ((tip_px[f] - *hub).norm() * mpp < 0.08) return std::nullopt;
+      double s = 0, smin = 1;
+      for (int f : feet) {
+        const double q = segment_score(score_mask, tip_px[f], *hub);
+        s += q;
+        smin = std::min(smin, q);
+      }
+      return s / feet.size() * (0.5 + 0.5 * smin);
+    };
     const auto hub_scan = [&](const Vector2d& pw, const std::vector<int>& feet, double h_lo, double h_hi, double h_step,
                               double& best_h) {
       double best = -1;
       for (double hh = h_lo; hh <= h_hi + 1e-9; hh += h_step) {
-        const auto hub = cam.project(Vector3d(pw.x(), pw.y(), hh));
-        if (!hub) continue;
-        bool short_leg = false;  // a "foot" next to the hub is a hull corner of the hub, not a foot
-        for (int f : feet) short_leg = short_leg || (tip_px[f] - *hub).norm() * mpp < 0.08;
-        if (short_leg) continue;
-        double s = 0, smin = 1;
-        for (int f : feet) {
-          const double q = segment_score(score_mask, tip_px[f], *hub);
-          s += q;
-          smin = std::min(smin, q);
-        }
-        s = s / feet.size() * (0.5 + 0.5 * smin);
+        const auto s = legs_score(pw, feet, hh);
+        if (!s) continue;
         const double prior = 0.03 * std::abs(hh - P.hub_height_prior_m) / 0.15;
-        if (s - prior > best) {
-          best = s - prior;
+        if (*s - prior > best) {
+          best = *s - prior;
           best_h = hh;
         }
       }
       return best;
     };
-    const auto gaps_ok = [&](const Vector2d& c, const std::vector<Vector2d>& feet) {
+    const auto gaps_within = [&](const Vector2d& c, const std::vector<Vector2d>& feet, double lo_deg, double hi_deg) {
       std::vector<double> a;
       for (const auto& f : feet) a.push_back(std::atan2(f.y() - c.y(), f.x() - c.x()));
       std::sort(a.begin(), a.end());
       for (std::size_t k = 0; k < a.size(); ++k) {
         const double g = (k + 1 < a.size() ? a[k + 1] - a[k] : a[0] + 2 * kPi - a[k]) * 180.0 / kPi;
-        if (g < P.foot_gap_min_deg || g > P.foot_gap_max_deg) return false;
+        if (g < lo_deg || g > hi_deg) return false;
       }
       return true;
+    };
+    const auto gaps_ok = [&](const Vector2d& c, const std::vector<Vector2d>& feet) {
+      return gaps_within(c, feet, P.foot_gap_min_deg, P.foot_gap_max_deg);
+    };
+    // Two feet and the hub leave the centre open along the feet's bisector when the third
+    // foot hides under the mast (the bisector is then nearly the line of sight): a ridge of
+    // (central angle, hub height) pairs puts the hub on the same pixel, every leg shown
+    // (scene 1's second stand: 103° with the hub at 0.50 m to 141° at 0.80 m, 11 cm of
+    // centres). The stands' specification (P.stand_*: foot radius, hub height, angles
+    // between feet, the hidden foot's included) cuts the ridge; the middle of what is left
+    // is the centre, off by at most half of it. (The hub-height prior alone picked an end:
+    // 8 cm off.) Nothing changes when no point of the ridge meets the specification.
+    const auto ridge_middle = [&](TripodFit& fit, const std::function<bool(const Vector2d&)>& fits) {
+      const int a = fit.feet[0], b = fit.feet[1];
+      const Vector2d m = 0.5 * (tip_W[a] + tip_W[b]);
+      const Vector2d ch = tip_W[b] - tip_W[a];
+      const double c = ch.norm();
+      if (c < 1e-6) return;
+      const Vector2d nrm(-ch.y() / c, ch.x() / c);
+      const double sgn = (fit.p_W - m).dot(nrm) >= 0 ? 1.0 : -1.0;
+      const auto hub_px = cam.project(Vector3d(fit.p_W.x(), fit.p_W.y(), fit.hub_m));
+      if (!hub_px) return;
+      const Vector3d C = cam.centre_W(), ray = cam.ray_W(*hub_px);
+      if (ray.head<2>().squaredNorm() < 1e-12) return;  // a hub right under the camera: no ridge
+      struct Row {
+        double off, s;
+        bool ok;
+      };
+      std::vector<Row> rows;
+      double top = -1;
+      for (double al = P.foot_gap_min_deg; al <= P.foot_gap_max_deg + 1e-9; al += 0.5) {
+        const double half = al * kPi / 360.0;
+        const double rad = c / (2.0 * std::sin(half)), off = c / (2.0 * std::tan(half));
+        const Vector2d ctr = m + sgn * off * nrm;
+        // The hub height that puts the hub where the fit has it (the point of its pixel's
+        // ray above ctr), and the legs' score there.
+        const double lam = (ctr - C.head<2>()).dot(ray.head<2>()) / ray.head<2>().squaredNorm();
+        const double h_at = C.z() + lam * ray.z();
+        double s = -1;
+        for (double hh = h_at - 0.02; h_at > 0 && hh <= h_at + 0.02 + 1e-9; hh += 0.01)
+          if (const auto q = legs_score(ctr, {a, b}, hh)) s = std::max(s, *q);
+        const bool h_ok = h_at >= P.stand_hub_height_min_m - 0.005 && h_at <= P.stand_hub_height_max_m + 0.005;
+        const Vector2d away = radial_dir(cam, ctr);
+        const bool ok = h_ok && rad >= P.stand_foot_radius_min_m && rad <= P.stand_foot_radius_max_m &&
+                        gaps_within(ctr, {tip_W[a], tip_W[b], ctr + rad * away}, P.stand_foot_gap_min_deg,
+                                    P.stand_foot_gap_max_deg) &&
+                        fits(ctr);
+        rows.push_back({off, s, ok});
+        top = std::max(top, s);
+      }
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      for (const Row& r : rows)
+        if (r.ok && r.s >= top - 0.03) {
+          lo = std::min(lo, r.off);
+          hi = std::max(hi, r.off);
+        }
+      if (lo > hi) return;
+      const Vector2d ctr = m + sgn * (0.5 * (lo + hi)) * nrm;
+      double hh = fit.hub_m;
+      if (hub_scan(ctr, {a, b}, P.hub_height_min_m, P.hub_height_max_m, 0.01, hh) < 0) return;
+      fit.p_W = ctr;
+      fit.hub_m = hh;
     };
     // The best feet hypothesis; with an anchor (the mast top's point) only centres consistent
     // with it count.
@@ -751,6 +847,7 @@ void detect_tripods(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& c
             pair_eval(c.a, c.b, c.sgn, al, P.hub_height_min_m, P.hub_height_max_m, 0.02, pair_best);
           }
         }
+        if (pair_best.feet.size() == 2) ridge_middle(pair_best, fits);
         if (pair_best.score > best.score) best = pair_best;
       }
       return best;

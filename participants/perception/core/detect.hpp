@@ -64,6 +64,14 @@ struct DetectorParams {
   double hub_height_min_m = 0.35;      // [m] accepted hub heights
   double hub_height_max_m = 0.95;
   double hub_height_prior_m = 0.65;    // used when the geometry leaves it open
+  // The stands' specification (SCENES.md): where two feet and the hub leave the point open
+  // along a line, the middle of the stretch these allow.
+  double stand_foot_radius_min_m = 0.25;
+  double stand_foot_radius_max_m = 0.40;
+  double stand_hub_height_min_m = 0.50;
+  double stand_hub_height_max_m = 0.80;
+  double stand_foot_gap_min_deg = 100.0;
+  double stand_foot_gap_max_deg = 140.0;
   double mast_height_m = 1.8;          // [m] the mast's top above the floor (0: do not use it)
   double mast_height_sigma_m = 0.05;   // [m] its uncertainty
   double mast_top_radius_m = 0.05;     // [m] the dark cap on the mast's top (what it holds)
@@ -97,6 +105,12 @@ struct DetectorParams {
     v("hub_height_min_m", hub_height_min_m, greater_than(0.0));
     v("hub_height_max_m", hub_height_max_m, greater_than(0.0));
     v("hub_height_prior_m", hub_height_prior_m, greater_than(0.0));
+    v("stand_foot_radius_min_m", stand_foot_radius_min_m, greater_than(0.0));
+    v("stand_foot_radius_max_m", stand_foot_radius_max_m, greater_than(0.0));
+    v("stand_hub_height_min_m", stand_hub_height_min_m, greater_than(0.0));
+    v("stand_hub_height_max_m", stand_hub_height_max_m, greater_than(0.0));
+    v("stand_foot_gap_min_deg", stand_foot_gap_min_deg, in_range(30.0, 180.0));
+    v("stand_foot_gap_max_deg", stand_foot_gap_max_deg, in_range(30.0, 180.0));
     v("mast_height_m", mast_height_m, in_range(0.0, 10.0));
     v("mast_height_sigma_m", mast_height_sigma_m, greater_than(0.0));
     v("mast_top_radius_m", mast_top_radius_m, greater_than(0.0));

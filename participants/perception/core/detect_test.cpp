@@ -33,12 +33,11 @@ void expect_accurate(const Scene& s, const RenderOptions& ro, std::uint64_t seed
   EXPECT_DOUBLE_EQ(e.within_25cm, 1.0);
 }
 
-TEST(Detect, GivenPaperScene1RenderedWithDefaultsThenEveryObjectFoundAndHiddenLegCaseUnder10cm) {
-  // Seed 1: obstacle 2's third foot hides under its hub, the two others lie nearly
+TEST(Detect, GivenPaperScene1RenderedWithDefaultsThenEveryObjectWithin5cm) {
+  // Seed 1: obstacle 2's third foot hides under its mast, the two others lie nearly
   // symmetric about the hub's line of sight, and its mast top is outside the photo: the
-  // point along that line comes from the hub-height prior (about 8 cm off). The other
-  // objects are within 5 cm.
-  expect_accurate(paper_scene(1), RenderOptions{}, 1, 0.10);
+  // point is open along that line (see the ridge test below), about 3 cm off.
+  expect_accurate(paper_scene(1), RenderOptions{}, 1, 0.05);
 }
 
 // The error of obstacle `which` (0-based, scene order) of one render; -1: the largest.
@@ -59,13 +58,54 @@ double obstacle_error(const Scene& s, std::uint64_t seed, const DetectorParams& 
 TEST(Detect, GivenHiddenFootAndMastTopInViewThenPointFromTheTopWithin2cm) {
   // Scene 2, seeds 20 and 112, obstacle 1: one foot hidden under the mast, two feet leave
   // the point open along the hub's line of sight (4-5 cm off without the mast top); the
-  // mast's top cap at the mast height fixes it.
+  // mast's top cap at the mast height fixes it. The control turns the stands'
+  // specification off as well: the ridge middle alone gets these within 2 cm too.
   DetectorParams no_top;
   no_top.mast_height_m = 0.0;
+  no_top.stand_foot_radius_min_m = 10.0;
   for (std::uint64_t seed : {20, 112}) {
     EXPECT_LE(obstacle_error(paper_scene(2), seed, DetectorParams{}, 0), 0.02) << "seed " << seed;
     EXPECT_GT(obstacle_error(paper_scene(2), seed, no_top, 0), 0.04) << "seed " << seed << ": the case is no longer a hidden foot";
   }
+}
+
+TEST(Detect, GivenTwoFeetAndNoMastTopThenMiddleOfWhatTheStandSpecificationAllows) {
+  // Scene 1, seed 1, obstacle 2: central angles 103-141 degrees with hubs at 0.50-0.80 m
+  // all put the hub on its pixel (11 cm of centres along the line of sight). The stands'
+  // foot radius (at most 0.40 m) and angles (at most 140 degrees) leave 125-140 degrees,
+  // whose middle is 3.2 cm from the truth; without the specification the hub-height prior
+  // alone picks an end of the ridge, 8 cm off.
+  DetectorParams no_spec;
+  no_spec.stand_foot_radius_min_m = 10.0;  // no point of the ridge meets it: the prior decides
+  const double with = obstacle_error(paper_scene(1), 1, DetectorParams{}, 1);
+  const double without = obstacle_error(paper_scene(1), 1, no_spec, 1);
+  EXPECT_LE(with, 0.04);
+  EXPECT_GT(without, 0.06) << "the case is no longer open along the line of sight";
+  RecordProperty("error_cm", std::to_string(100 * with));
+}
+
+TEST(Detect, GivenMastTopBesideABoxThenFoundAndPointWithin2cm) {
+  // Scene 3, seed 11, obstacle 2: two feet; the mast's cap is in view, beside a target
+  // box. The approximate (3x3) distance transform read the cap's radius 12 % short, so the
+  // roundness test took it for a merged dark region and the point fell back on the feet
+  // (5.3 cm off). With the exact transform the cap is found.
+  const Scene s = load_scene(testing::source_dir() + "/scenes/scene3_rotated_camera.yaml");
+  EXPECT_LE(obstacle_error(s, 11, DetectorParams{}, 1), 0.02);
+}
+
+TEST(Detect, GivenMastCapOverABoxSideThenXFitNotPulled) {
+  // Scene 4, seed 19, target 2: a mast's black cap lies over the box's side face, inside
+  // the box's hull; taken as marking it pulled a stroke's fit (7.0 cm off). Dark regions
+  // thicker than any stroke are occluders now.
+  const Scene s = load_scene(testing::source_dir() + "/scenes/scene4_clutter.yaml");
+  EvalOptions o;
+  o.seed = 19;
+  const SceneEval e = evaluate_scene(s, o);
+  EXPECT_EQ(e.missed + e.false_detections, 0) << eval_table({e});
+  ASSERT_GE(e.objects.size(), 2u);
+  ASSERT_EQ(e.objects[1].kind, "target");
+  ASSERT_TRUE(e.objects[1].error_m.has_value()) << eval_table({e});
+  EXPECT_LE(*e.objects[1].error_m, 0.02) << eval_table({e});
 }
 
 TEST(Detect, GivenDarkBoxSideTouchingTheMastTopThenTopNotPulled) {

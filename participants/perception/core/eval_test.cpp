@@ -49,7 +49,7 @@ TEST(Eval, GivenPaperScenesWhenEvaluatedThenJsonHasTheArchitectureKeys) {
       EXPECT_EQ(ob["gt"].size(), 2u);
     }
     EXPECT_DOUBLE_EQ(s["within_25cm"].get<double>(), 1.0);
-    EXPECT_LE(s["max_error_m"].get<double>(), 0.10);  // scene1 seed 1: a leg hidden under a mast, 8 cm
+    EXPECT_LE(s["max_error_m"].get<double>(), 0.05);  // the goal of issue 5
     EXPECT_GT(s["latency_ms"].get<double>(), 0.0);
   }
   EXPECT_EQ(j["scenes"][0]["name"], "scene1");
