@@ -218,6 +218,7 @@ class Subscriptions {
     s->index = recorder_.add_topic(info);
     s->reliable = reliable;
     s->transient_local = transient;
+    s->start_ns = start_ns_;
     s->type = dds_type;
     s->topic = raw_topic(participant_, topics::dds_topic_name(ros_name), dds_type);
     s->reader = subscriber_->create_datareader(s->topic, reader_qos(subscriber_, reliable, transient), s.get());
@@ -242,6 +243,8 @@ class Subscriptions {
     bag::Recorder* recorder = nullptr;
     std::size_t index = 0;
     bool reliable = false, transient_local = false;
+    int64_t start_ns = 0;  // when the recording began (system clock)
+    static constexpr int64_t kLateSampleNs = 50'000'000;
     std::string type;
     fdds::Topic* topic = nullptr;
     fdds::DataReader* reader = nullptr;
@@ -255,6 +258,17 @@ class Subscriptions {
         int64_t t = static_cast<int64_t>(info.reception_timestamp.seconds()) * 1000000000LL +
                     static_cast<int64_t>(info.reception_timestamp.nanosec());
         if (t <= 0) t = SystemClock().now_ns();
+        // A latched (transient-local) sample that arrived late because discovery was still
+        // under way is stamped when it was written, if that was during the recording: a
+        // replay then hands it over when the live readers had it. (Discovery between a
+        // recorder and a participant that starts later can take a builtin heartbeat, 3 s;
+        // the plan reached the bag 3.3 s after the NMPC had it.) Older samples, written
+        // before the recording began, keep their arrival time, as rosbag2 stamps them.
+        if (transient_local) {
+          const int64_t src = static_cast<int64_t>(info.source_timestamp.seconds()) * 1000000000LL +
+                              static_cast<int64_t>(info.source_timestamp.nanosec());
+          if (src >= start_ns && src < t - kLateSampleNs) t = src;
+        }
         recorder->push(index, t, std::move(sample.bytes));
         sample.bytes = {};
       }
@@ -263,6 +277,7 @@ class Subscriptions {
 
   fdds::DomainParticipant* participant_;
   bag::Recorder& recorder_;
+  int64_t start_ns_ = SystemClock().now_ns();
   fdds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, std::unique_ptr<Sub>> subs_;
 };
