@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <stdexcept>
 
@@ -33,22 +34,45 @@ namespace vlrr::launch {
 
 namespace fs = std::filesystem;
 
-int free_udp_port() {
+namespace {
+// Whether a UDP socket can bind 127.0.0.1:port now (0: any; the port bound is returned).
+int try_bind_udp(int port) {
   const int s = socket(AF_INET, SOCK_DGRAM, 0);
   if (s < 0) throw std::runtime_error("cannot open a UDP socket to pick the mocap port");
   sockaddr_in a{};
   a.sin_family = AF_INET;
   a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  a.sin_port = 0;
+  a.sin_port = htons(static_cast<uint16_t>(port));
   socklen_t len = sizeof a;
-  if (bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 ||
-      getsockname(s, reinterpret_cast<sockaddr*>(&a), &len) != 0) {
-    close(s);
-    throw std::runtime_error("cannot bind a UDP socket on 127.0.0.1 to pick the mocap port");
-  }
-  const int port = ntohs(a.sin_port);
+  int got = -1;
+  if (bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 && getsockname(s, reinterpret_cast<sockaddr*>(&a), &len) == 0)
+    got = ntohs(a.sin_port);
   close(s);
-  return port;
+  return got;
+}
+}  // namespace
+
+// A port below the kernel's ephemeral range and clear of the RTPS port blocks: an ephemeral one, handed back by the kernel and
+// closed again, can be handed to another socket (a DDS participant's sender, another test)
+// before the ingest binds it ("Address already in use", seen once under ctest -j2); below
+// the range only an explicit bind can take it.
+int free_udp_port() {
+  int eph_lo = 32768;
+  if (std::ifstream f("/proc/sys/net/ipv4/ip_local_port_range"); f) f >> eph_lo;
+  const int lo = 20000, hi = eph_lo - 1;  // above the well-known and registered ports lab tools use
+  if (hi - lo >= 1000) {
+    std::mt19937 rng(std::random_device{}() ^ static_cast<unsigned>(getpid()));
+    std::uniform_int_distribution<int> pick(lo, hi);
+    for (int i = 0; i < 200; ++i) {
+      const int p = pick(rng);
+      // Not where DDS binds: RTPS ports are 7400 + 250·domain + 0..(11 + 2·participant id).
+      if ((p - 7400) % 250 < 150) continue;
+      if (try_bind_udp(p) == p) return p;
+    }
+  }
+  const int p = try_bind_udp(0);
+  if (p <= 0) throw std::runtime_error("cannot bind a UDP socket on 127.0.0.1 to pick the mocap port");
+  return p;
 }
 
 YAML::Node merge_yaml(YAML::Node a, const YAML::Node& b) {
