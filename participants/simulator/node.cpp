@@ -32,7 +32,7 @@ SimulatorNode::SimulatorNode(const NodeContext& ctx, const SimConfig& config)
       topics::control_approved(), [this](const vlrr_msgs::msg::dds_::MotorCommand_& m, const dds::SampleMeta&) {
         // Stamped on arrival: a physics loop descheduled for a while (a loaded machine)
         // then applies it from when it came, and does not cut the motors for its own stall.
-        const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+        const double t = since_start_s();
         std::lock_guard<std::mutex> l(cmd_mutex_);
         pending_cmd_ = convert::from_motor_command(m);
         pending_cmd_t_ = t;
@@ -53,16 +53,15 @@ SimulatorNode::~SimulatorNode() {
 
 void SimulatorNode::loop() {
   using clock = std::chrono::steady_clock;
-  const auto t0 = t0_;
   const auto period = std::chrono::duration<double>(1.0 / cfg_.physics_rate_hz);
   const double truth_period = cfg_.truth_rate_hz > 0 ? 1.0 / cfg_.truth_rate_hz : 1e18;
   double next_truth = 0.0;
   int collisions = 0;
   bool was_cut = false;
   RateLimiter warn(1.0);
-  auto next = t0;
+  auto next = t0_;
   while (!stop_) {
-    const double t = std::chrono::duration<double>(clock::now() - t0).count();
+    const double t = since_start_s();
     {
       std::lock_guard<std::mutex> l(cmd_mutex_);
       if (pending_cmd_) {

@@ -24,6 +24,9 @@ class SimulatorNode {
 
  private:
   void loop();
+  double since_start_s() const {  // [s] on the steady clock since t0_: command arrivals and physics share it
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  }
 
   NodeContext ctx_;
   SimConfig cfg_;

@@ -812,8 +812,7 @@ SolveResult OcpSolver::solve(double t_s, const models::State& x0, const Referenc
   }
   unusable_in_row_ = res.usable ? 0 : unusable_in_row_ + 1;
   if (solver_.cold_after_failures > 0 && unusable_in_row_ >= solver_.cold_after_failures) {
-    ipopt_->have = false;  // the next solve starts cold
-    unusable_in_row_ = 0;
+    reset();  // the next solve starts cold
     res.text += "; next solve cold";
   }
   return res;

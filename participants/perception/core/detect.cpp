@@ -10,7 +10,6 @@
 #include <array>
 #include <cmath>
 #include <fstream>
-#include <functional>
 #include <limits>
 #include <map>
 #include <optional>
@@ -718,6 +717,22 @@ void detect_tripods(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& c
     const auto gaps_ok = [&](const Vector2d& c, const std::vector<Vector2d>& feet) {
       return gaps_within(c, feet, P.foot_gap_min_deg, P.foot_gap_max_deg);
     };
+    // The chord between feet a and b: its midpoint, unit normal and length. A centre on its
+    // bisector that sees the feet al degrees apart has radius and offset from the midpoint
+    // apart(len, al).
+    struct Chord {
+      Vector2d mid, nrm;
+      double len;
+    };
+    const auto chord_of = [&](int a, int b) {
+      const Vector2d ab = tip_W[b] - tip_W[a];
+      const double len = ab.norm();
+      return Chord{0.5 * (tip_W[a] + tip_W[b]), Vector2d(-ab.y() / len, ab.x() / len), len};
+    };
+    const auto apart = [](double len, double al_deg) {
+      const double half = al_deg * kPi / 360.0;
+      return std::pair<double, double>(len / (2.0 * std::sin(half)), len / (2.0 * std::tan(half)));
+    };
     // Two feet and the hub leave the centre open along the feet's bisector when the third
     // foot hides under the mast (the bisector is then nearly the line of sight): a ridge of
     // (central angle, hub height) pairs puts the hub on the same pixel, every leg shown
@@ -726,14 +741,11 @@ void detect_tripods(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& c
     // between feet, the hidden foot's included) cuts the ridge; the middle of what is left
     // is the centre, off by at most half of it. (The hub-height prior alone picked an end:
     // 8 cm off.) Nothing changes when no point of the ridge meets the specification.
-    const auto ridge_middle = [&](TripodFit& fit, const std::function<bool(const Vector2d&)>& fits) {
+    const auto ridge_middle = [&](TripodFit& fit, const auto& fits) {
       const int a = fit.feet[0], b = fit.feet[1];
-      const Vector2d m = 0.5 * (tip_W[a] + tip_W[b]);
-      const Vector2d ch = tip_W[b] - tip_W[a];
-      const double c = ch.norm();
-      if (c < 1e-6) return;
-      const Vector2d nrm(-ch.y() / c, ch.x() / c);
-      const double sgn = (fit.p_W - m).dot(nrm) >= 0 ? 1.0 : -1.0;
+      const Chord ch = chord_of(a, b);
+      if (ch.len < 1e-6) return;
+      const double sgn = (fit.p_W - ch.mid).dot(ch.nrm) >= 0 ? 1.0 : -1.0;
       const auto hub_px = cam.project(Vector3d(fit.p_W.x(), fit.p_W.y(), fit.hub_m));
       if (!hub_px) return;
       const Vector3d C = cam.centre_W(), ray = cam.ray_W(*hub_px);
@@ -745,9 +757,8 @@ void detect_tripods(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& c
       std::vector<Row> rows;
       double top = -1;
       for (double al = P.foot_gap_min_deg; al <= P.foot_gap_max_deg + 1e-9; al += 0.5) {
-        const double half = al * kPi / 360.0;
-        const double rad = c / (2.0 * std::sin(half)), off = c / (2.0 * std::tan(half));
-        const Vector2d ctr = m + sgn * off * nrm;
+        const auto [rad, off] = apart(ch.len, al);
+        const Vector2d ctr = ch.mid + sgn * off * ch.nrm;
         // The hub height that puts the hub where the fit has it (the point of its pixel's
         // ray above ctr), and the legs' score there.
         const double lam = (ctr - C.head<2>()).dot(ray.head<2>()) / ray.head<2>().squaredNorm();
@@ -771,7 +782,7 @@ void detect_tripods(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& c
           hi = std::max(hi, r.off);
         }
       if (lo > hi) return;
-      const Vector2d ctr = m + sgn * (0.5 * (lo + hi)) * nrm;
+      const Vector2d ctr = ch.mid + sgn * (0.5 * (lo + hi)) * ch.nrm;
       double hh = fit.hub_m;
       if (hub_scan(ctr, {a, b}, P.hub_height_min_m, P.hub_height_max_m, 0.01, hh) < 0) return;
       fit.p_W = ctr;
@@ -803,18 +814,14 @@ void detect_tripods(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& c
         const double chord_max = 2.0 * P.foot_radius_max_m * std::sin(std::min(90.0, P.foot_gap_max_deg / 2.0) * kPi / 180.0);
         // Score of a centre at central angle al on side sgn of the chord a-b; coarse grid, then refined.
         const auto pair_eval = [&](int a, int b, int sgn, double al, double h_lo, double h_hi, double h_step, TripodFit& fit) {
-          const Vector2d m = 0.5 * (tip_W[a] + tip_W[b]);
-          const Vector2d ch = tip_W[b] - tip_W[a];
-          const double c = ch.norm();
-          const Vector2d nrm(-ch.y() / c, ch.x() / c);
-          const double half = al * kPi / 360.0;
-          const double rad = c / (2.0 * std::sin(half));
+          const Chord ch = chord_of(a, b);
+          const auto [rad, off] = apart(ch.len, al);
           if (rad < P.foot_radius_min_m || rad > P.foot_radius_max_m) return;
-          const Vector2d ctr = m + sgn * nrm * (c / (2.0 * std::tan(half)));
+          const Vector2d ctr = ch.mid + sgn * ch.nrm * off;
           if (!fits(ctr)) return;
           // The third foot is most likely hidden under the mast, i.e. on the floor line from
           // the camera through the centre, on the far side: its gaps must be plausible then.
-          const Vector2d away = (ctr - cam.centre_W().head<2>()).normalized();
+          const Vector2d away = radial_dir(cam, ctr);
           const bool hidden_ok = gaps_ok(ctr, {tip_W[a], tip_W[b], ctr + rad * away});
           double hh = 0;
           const double sc = hub_scan(ctr, {a, b}, h_lo, h_hi, h_step, hh) * 0.95 - 0.02 * std::abs(al - 120.0) / 20.0 -
