@@ -11,12 +11,15 @@ struct ColorDef {
   const char* name;
   cv::Scalar bgr;
   std::vector<HsvRange> ranges;
+  int median_h_lo = -1, median_h_hi = -1;  // see median_hue_range(); -1: no test
 };
 
 const std::vector<ColorDef>& table() {
   static const std::vector<ColorDef> t = {
       // name, albedo BGR, HSV ranges {h_lo, h_hi, s_lo, s_hi, v_lo, v_hi}
-      {"yellow", cv::Scalar(30, 205, 235), {{19, 40, 125, 255, 50, 255}}},
+      // Yellow's albedo has hue 25.6; orange's (13.6) moves up to 21 where a highlight clips
+      // its red channel, inside yellow's pixel range; a yellow box's median is 25-30 (renders).
+      {"yellow", cv::Scalar(30, 205, 235), {{19, 40, 125, 255, 50, 255}}, 23, 40},
       {"red", cv::Scalar(45, 35, 200), {{0, 6, 100, 255, 45, 255}, {166, 179, 100, 255, 45, 255}}},
       {"orange", cv::Scalar(20, 120, 240), {{8, 17, 110, 255, 60, 255}}},
       {"green", cv::Scalar(60, 160, 50), {{40, 85, 80, 255, 40, 255}}},
@@ -63,6 +66,12 @@ bool is_color_name(const std::string& name) {
 
 std::vector<HsvRange> hsv_ranges(const std::string& name) { return find(name).ranges; }
 cv::Scalar color_bgr(const std::string& name) { return find(name).bgr; }
+
+std::optional<std::pair<int, int>> median_hue_range(const std::string& name) {
+  const ColorDef& d = find(name);
+  if (d.median_h_lo < 0) return std::nullopt;
+  return std::make_pair(d.median_h_lo, d.median_h_hi);
+}
 
 void color_mask(const cv::Mat& hsv, const std::string& name, cv::Mat& mask) {
   const auto& ranges = find(name).ranges;

@@ -6,7 +6,9 @@
 
 #include <opencv2/core.hpp>
 
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace vlrr::perception {
@@ -25,6 +27,11 @@ bool is_color_name(const std::string& name);
 std::string canonical_color(const std::string& name);
 // HSV intervals of a colour; throws std::invalid_argument for an unknown name.
 std::vector<HsvRange> hsv_ranges(const std::string& name);
+// The hues (inclusive) that the median pixel of an object of the colour has, where that is
+// narrower than the pixel ranges: a neighbouring colour's clipped highlights fall inside
+// the pixel range (an overexposed orange box reads as yellow pixel by pixel), not its
+// median. Nothing: no such test. Throws std::invalid_argument for an unknown name.
+std::optional<std::pair<int, int>> median_hue_range(const std::string& name);
 // A typical albedo of the colour (BGR, 0..255) for rendering; throws for unknown names.
 cv::Scalar color_bgr(const std::string& name);
 

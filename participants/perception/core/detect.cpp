@@ -323,6 +323,8 @@ void detect_marked_boxes(const cv::Mat& hsv, MaskCache& masks, const PinholeCame
                          const std::string& role, const DetectorParams& P, std::vector<Detection>& out) {
   const std::string color = d.color.empty() ? "yellow" : d.color;
   const cv::Mat& mask = masks.get(color);
+  const std::vector<HsvRange> ranges = hsv_ranges(color);
+  const auto median_hue = median_hue_range(color);
   const double z = P.target_height_m;
   const double mpp_c = centre_mpp(cam, z);
   const int k = static_cast<int>(std::ceil(P.stroke_max_m / mpp_c / 2.0)) + 1;
@@ -334,7 +336,7 @@ void detect_marked_boxes(const cv::Mat& hsv, MaskCache& masks, const PinholeCame
     const bool at_border = bb.x <= 1 || bb.y <= 1 || bb.br().x >= hsv.cols - 1 || bb.br().y >= hsv.rows - 1;
     // The group's own colour pixels.
     std::vector<cv::Point> yp;
-    std::vector<int> vhist(256, 0);
+    std::vector<int> vhist(256, 0), hhist(180, 0);
     for (int r = bb.y; r < bb.y + bb.height; ++r) {
       const uchar* lr = blob.roi.ptr<uchar>(r - bb.y) - bb.x;
       const uchar* mr = mask.ptr<uchar>(r);
@@ -343,9 +345,16 @@ void detect_marked_boxes(const cv::Mat& hsv, MaskCache& masks, const PinholeCame
         if (lr[c] && mr[c]) {
           yp.emplace_back(c, r);
           ++vhist[hr[c][2]];
+          ++hhist[std::min<int>(hr[c][0], 179)];
         }
     }
     if (yp.size() < 30) continue;
+    if (median_hue) {
+      int hacc = 0, hmed = 0;
+      for (; hmed < 180; ++hmed)
+        if ((hacc += hhist[hmed]) * 2 >= static_cast<int>(yp.size())) break;
+      if (hmed < median_hue->first || hmed > median_hue->second) continue;  // another colour's highlight
+    }
     std::vector<cv::Point> hull;
     cv::convexHull(yp, hull);
     const double hull_area_px = cv::contourArea(hull);
@@ -398,8 +407,18 @@ void detect_marked_boxes(const cv::Mat& hsv, MaskCache& masks, const PinholeCame
         cv::dilate(core, occluder, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * g + 1, 2 * g + 1)));
       }
     }
+    // The box's colour in shade (a side facing away from the light, dim lighting): its hue
+    // and saturation, below the colour's brightness floor down to half of it. Counted
+    // toward solidity only.
+    const auto dim_colour = [&](const cv::Vec3b& px) {
+      for (const HsvRange& rg : ranges)
+        if (px[0] >= rg.h_lo && px[0] <= rg.h_hi && px[1] >= rg.s_lo && px[1] <= rg.s_hi && px[2] >= rg.v_lo / 2 &&
+            px[2] < rg.v_lo)
+          return true;
+      return false;
+    };
     std::vector<cv::Point2f> dark;
-    std::size_t inside_n = 0, occluded_n = 0;
+    std::size_t inside_n = 0, occluded_n = 0, dim_n = 0;
     for (int r = 0; r < bb.height; ++r) {
       const uchar* ir = inside.ptr<uchar>(r);
       const uchar* dr = dark_bb.ptr<uchar>(r);
@@ -407,14 +426,17 @@ void detect_marked_boxes(const cv::Mat& hsv, MaskCache& masks, const PinholeCame
       for (int c = 0; c < bb.width; ++c) {
         if (!ir[c]) continue;
         ++inside_n;
-        if (!dr[c]) continue;
+        if (!dr[c]) {
+          if (!mask.ptr<uchar>(r + bb.y)[c + bb.x] && dim_colour(hsv.ptr<cv::Vec3b>(r + bb.y)[c + bb.x])) ++dim_n;
+          continue;
+        }
         if (orow[c])
           ++occluded_n;
         else
           dark.emplace_back(static_cast<float>(c + bb.x), static_cast<float>(r + bb.y));
       }
     }
-    const double solidity = static_cast<double>(yp.size() + dark.size() + occluded_n) / std::max<std::size_t>(1, inside_n);
+    const double solidity = static_cast<double>(yp.size() + dark.size() + occluded_n + dim_n) / std::max<std::size_t>(1, inside_n);
     if (solidity < P.min_solidity) continue;
     const double side_px = std::sqrt(hull_area_px);
     const double thin_stroke_px = 0.015 / mpp;
@@ -508,8 +530,146 @@ struct TripodFit {
   double score = -1;
   Vector2d p_W{0, 0};
   double hub_m = 0;
-  std::vector<int> feet;  // indices into the tips
+  std::vector<int> feet;              // indices into the tips
+  std::optional<Vector2d> hidden_px;  // a two-feet fit: where the third foot shows (its leg hidden or short)
 };
+
+bool in_mask(const cv::Mat& mask, const Vector2d& q) {
+  const int c = static_cast<int>(std::lround(q.x())), r = static_cast<int>(std::lround(q.y()));
+  return c >= 0 && r >= 0 && c < mask.cols && r < mask.rows && mask.at<uchar>(r, c) != 0;
+}
+
+double segment_distance(const Vector2d& p, const Vector2d& a, const Vector2d& b) {
+  const Vector2d ab = b - a;
+  const double l2 = ab.squaredNorm();
+  const double t = l2 > 0 ? std::clamp((p - a).dot(ab) / l2, 0.0, 1.0) : 0.0;
+  return (p - (a + t * ab)).norm();
+}
+
+// A stand hypothesis drawn as the photo shows it, to see how well it explains the red
+// pixels around its hub: a leg of width w from each foot's pixel to the hub's pixel, the
+// hub a disc of radius hub_r, and the mast a strip of half-width mast_half from the hub's
+// pixel to its top's, hiding what lies under it. A leg that points from the hub toward the
+// nadir (the third foot shows between the hub and the other two legs) leaves no hull tip;
+// it shows only as red that the other legs do not explain, and its end is the foot.
+struct StandView {
+  const cv::Mat* score_mask = nullptr;  // the dilated red mask
+  Vector2d hub{0, 0}, top{0, 0};        // pixels
+  double w = 5, hub_r = 5, mast_half = 5;
+
+  bool hidden(const Vector2d& q) const { return (q - hub).norm() <= hub_r || segment_distance(q, hub, top) <= mast_half; }
+  // The leg's centre samples (1 px apart) that are neither red nor hidden, as an area (x w).
+  double missing(const Vector2d& foot) const {
+    const double len = (hub - foot).norm();
+    int miss = 0;
+    for (double t = 0; t < len; t += 1.0) {
+      const Vector2d q = foot + (hub - foot) * (t / len);
+      if (!in_mask(*score_mask, q) && !hidden(q)) ++miss;
+    }
+    return miss * w;
+  }
+  // The pixels of px that no leg from feet, nor the hub or the mast, explains.
+  std::vector<Vector2d> unexplained(const std::vector<Vector2d>& px, const std::vector<Vector2d>& feet) const {
+    std::vector<Vector2d> out;
+    for (const auto& q : px) {
+      bool ok = hidden(q);
+      for (std::size_t k = 0; !ok && k < feet.size(); ++k) ok = segment_distance(q, feet[k], hub) <= 0.5 * w + 1.5;
+      if (!ok) out.push_back(q);
+    }
+    return out;
+  }
+};
+
+// The mask's run across a line at q (unit normal n): how far it reaches to either side,
+// each at most 15 px.
+std::pair<double, double> run_across(const cv::Mat& mask, const Vector2d& q, const Vector2d& n) {
+  double lo = 0, hi = 0;
+  while (lo < 15 && in_mask(mask, q - (lo + 0.5) * n)) lo += 0.5;
+  while (hi < 15 && in_mask(mask, q + (hi + 0.5) * n)) hi += 0.5;
+  return {lo, hi};
+}
+
+// A leg's centre line: a point on it and the unit direction from the foot to the hub.
+struct LegLine {
+  Vector2d p, d;
+};
+
+// The leg from a foot end's pixel: the direction in which the mask runs farthest from it
+// (up to reach_px; gaps of up to 3 px bridged, e.g. a cable across), then a line through
+// the centres of the runs across it on the stretch clear of the foot's end and the hub.
+std::optional<LegLine> leg_line(const cv::Mat& mask, const Vector2d& foot, double reach_px) {
+  double best_phi = 0, best_run = 0;
+  for (int k = 0; k < 720; ++k) {
+    const double phi = k * kPi / 360.0;
+    const Vector2d dir(std::cos(phi), std::sin(phi));
+    double run = 0;
+    for (double t = 1.0, miss = 0; t <= reach_px && miss < 4; t += 1.0)
+      if (in_mask(mask, foot + t * dir)) {
+        run = t;
+        miss = 0;
+      } else {
+        ++miss;
+      }
+    if (run > best_run) {
+      best_run = run;
+      best_phi = phi;
+    }
+  }
+  if (best_run < 12.0) return std::nullopt;
+  const Vector2d ax(std::cos(best_phi), std::sin(best_phi)), n(-ax.y(), ax.x());
+  std::vector<cv::Point2f> centres;
+  for (double t = 0.1 * best_run; t <= 0.7 * best_run; t += 1.0) {
+    const Vector2d q = foot + t * ax;
+    if (!in_mask(mask, q)) continue;
+    const auto [lo, hi] = run_across(mask, q, n);
+    if (lo >= 15 || hi >= 15) continue;  // another leg or the hub alongside
+    const Vector2d c = q + 0.5 * (hi - lo) * n;
+    centres.emplace_back(static_cast<float>(c.x()), static_cast<float>(c.y()));
+  }
+  if (centres.size() < 6) return std::nullopt;
+  cv::Vec4f l;
+  cv::fitLine(centres, l, cv::DIST_HUBER, 0, 0.01, 0.01);
+  LegLine line{Vector2d(l[2], l[3]), Vector2d(l[0], l[1])};
+  if (line.d.dot(ax) < 0) line.d = -line.d;
+  return line;
+}
+
+// A leg's widths in pixels: the runs across it at stations on its middle stretch.
+std::vector<double> leg_widths(const cv::Mat& mask, const Vector2d& foot, const Vector2d& hub) {
+  const Vector2d leg = hub - foot;
+  const double len = leg.norm();
+  std::vector<double> ws;
+  if (len < 4.0) return ws;
+  const Vector2d n(-leg.y() / len, leg.x() / len);
+  for (double t = 0.3; t <= 0.71; t += 0.1) {
+    const Vector2d q = foot + t * leg;
+    if (!in_mask(mask, q)) continue;
+    const auto [lo, hi] = run_across(mask, q, n);
+    ws.push_back(lo + hi + 0.5);
+  }
+  return ws;
+}
+
+// Where leg lines meet (least squares); nothing with fewer than two lines ahead of their
+// feet toward `guess`, or with nearly parallel ones.
+std::optional<Vector2d> lines_meet(const std::vector<const LegLine*>& lines, const Vector2d& guess) {
+  Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
+  std::vector<Vector2d> dirs;
+  for (const LegLine* l : lines) {
+    if (!l || (guess - l->p).dot(l->d) <= 0) continue;
+    const Vector2d nrm(-l->d.y(), l->d.x());
+    A += nrm * nrm.transpose();
+    rhs += nrm * nrm.dot(l->p);
+    dirs.push_back(l->d);
+  }
+  double sin_max = 0;
+  for (std::size_t i = 0; i < dirs.size(); ++i)
+    for (std::size_t j = i + 1; j < dirs.size(); ++j)
+      sin_max = std::max(sin_max, std::abs(dirs[i].x() * dirs[j].y() - dirs[i].y() * dirs[j].x()));
+  if (sin_max < 0.17) return std::nullopt;
+  return Vector2d(A.ldlt().solve(rhs));
+}
 
 // A measured point with its 2-D covariance, e.g. the mast top's back-projection.
 struct Anchor {
@@ -673,8 +833,110 @@ void detect_tripods(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& c
       tip_px.push_back(m);
       tip_W.push_back(w->head<2>());
     }
+    // Each tip onto its leg's centre line: a hull tip that is one corner of a leg's flat
+    // end is half a leg off it.
+    std::vector<std::optional<LegLine>> leg_of(tip_px.size());
+    for (std::size_t i = 0; i < tip_px.size(); ++i) {
+      const auto line = leg_line(mask, tip_px[i], 0.7 / mpp);
+      if (!line) continue;
+      const Vector2d on = line->p + (tip_px[i] - line->p).dot(line->d) * line->d;
+      if ((on - tip_px[i]).norm() > 0.03 / mpp) continue;  // not this tip's leg
+      const auto w = cam.pixel_to_world(on, 0.0);
+      if (!w) continue;
+      tip_px[i] = on;
+      tip_W[i] = w->head<2>();
+      leg_of[i] = line;
+    }
+    {
+      // Two tips on one leg line close together are the corners of one flat foot end
+      // (split by the hull): the end is the one farther from the hub.
+      std::vector<bool> drop(tip_px.size(), false);
+      for (std::size_t i = 0; i < tip_px.size(); ++i)
+        for (std::size_t j = 0; j < tip_px.size(); ++j) {
+          if (i == j || drop[i] || drop[j] || !leg_of[i] || !leg_of[j]) continue;
+          const LegLine &li = *leg_of[i], &lj = *leg_of[j];
+          if (li.d.dot(lj.d) < 0.995 || (tip_px[i] - tip_px[j]).norm() > 0.05 / mpp) continue;
+          if ((tip_px[j] - tip_px[i]).dot(li.d) > 0) drop[j] = true;  // j lies toward the hub from i
+        }
+      std::size_t k = 0;
+      for (std::size_t i = 0; i < tip_px.size(); ++i)
+        if (!drop[i]) {
+          tip_px[k] = tip_px[i];
+          tip_W[k] = tip_W[i];
+          leg_of[k] = leg_of[i];
+          ++k;
+        }
+      tip_px.resize(k);
+      tip_W.resize(k);
+      leg_of.resize(k);
+    }
     const int nt = static_cast<int>(tip_px.size());
     std::vector<bool> used(nt, false);
+    std::vector<Vector2d> red_px;
+    {
+      std::vector<cv::Point> nz;
+      cv::findNonZero(inside, nz);
+      red_px.reserve(nz.size());
+      for (const auto& q : nz) red_px.emplace_back(q.x + blob.bb.x, q.y + blob.bb.y);
+    }
+    // The hub's pixel: where the feet's leg lines meet, if near the guess.
+    const auto hub_pixel = [&](const std::vector<int>& feet, const Vector2d& guess) {
+      std::vector<const LegLine*> lines;
+      for (int f : feet) lines.push_back(leg_of[f] ? &*leg_of[f] : nullptr);
+      const auto h = lines_meet(lines, guess);
+      return h && (*h - guess).norm() <= 0.15 / mpp ? *h : guess;
+    };
+    // The fit drawn as the photo shows it (nothing without a hub pixel), and the red
+    // pixels around its hub.
+    const auto view_of = [&](const TripodFit& fit, std::vector<Vector2d>& near) -> std::optional<StandView> {
+      const auto hub = cam.project(Vector3d(fit.p_W.x(), fit.p_W.y(), fit.hub_m));
+      if (!hub) return std::nullopt;
+      const double Hc = cam.centre_W().z();
+      const double top_h = std::min(P.mast_height_m > 0 ? P.mast_height_m : 0.75 * Hc, Hc - 0.2);
+      const auto top = cam.project(Vector3d(fit.p_W.x(), fit.p_W.y(), std::max(top_h, fit.hub_m)));
+      StandView v;
+      v.score_mask = &score_mask;
+      v.hub = hub_pixel(fit.feet, *hub);
+      v.top = top ? Vector2d(*top + (v.hub - *hub)) : v.hub;
+      std::vector<double> ws;
+      for (int f : fit.feet) {
+        const auto w = leg_widths(mask, tip_px[f], v.hub);
+        ws.insert(ws.end(), w.begin(), w.end());
+      }
+      const double mpp_hub = local_mpp(cam, *hub, fit.hub_m);
+      if (ws.empty()) {
+        v.w = 0.025 / mpp_hub;
+      } else {
+        std::nth_element(ws.begin(), ws.begin() + ws.size() / 2, ws.end());
+        v.w = ws[ws.size() / 2];
+      }
+      v.hub_r = P.hub_radius_m / mpp_hub + 1.0;
+      v.mast_half = 0.5 * P.mast_width_m / local_mpp(cam, v.top, top_h) + 0.5 * v.w + 1.0;
+      near.clear();
+      const double reach = 0.5 / mpp;
+      for (const auto& q : red_px)
+        if ((q - v.hub).squaredNorm() <= reach * reach) near.push_back(q);
+      return v;
+    };
+    // Red around the hub that the fit does not explain (in pixels, legs' missing samples
+    // counted by area), and the unexplained pixels alone.
+    struct Misfit {
+      double total = 0;
+      std::size_t unexplained = 0;
+    };
+    const auto misfit_of = [&](const TripodFit& fit) -> std::optional<Misfit> {
+      std::vector<Vector2d> near;
+      const auto v = view_of(fit, near);
+      if (!v) return std::nullopt;
+      std::vector<Vector2d> feet;
+      for (int f : fit.feet) feet.push_back(tip_px[f]);
+      if (fit.hidden_px) feet.push_back(*fit.hidden_px);
+      Misfit m;
+      m.unexplained = v->unexplained(near, feet).size();
+      m.total = static_cast<double>(m.unexplained);
+      for (const auto& f : feet) m.total += v->missing(f);
+      return m;
+    };
     // How well the legs from `feet` reach a hub at height hh above pw (nothing: no hub pixel,
     // or a "foot" next to the hub, i.e. a hull corner of the hub, not a foot).
     const auto legs_score = [&](const Vector2d& pw, const std::vector<int>& feet, double hh) -> std::optional<double> {
@@ -746,16 +1008,36 @@ void detect_tripods(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& c
       const Chord ch = chord_of(a, b);
       if (ch.len < 1e-6) return;
       const double sgn = (fit.p_W - ch.mid).dot(ch.nrm) >= 0 ? 1.0 : -1.0;
-      const auto hub_px = cam.project(Vector3d(fit.p_W.x(), fit.p_W.y(), fit.hub_m));
-      if (!hub_px) return;
-      const Vector3d C = cam.centre_W(), ray = cam.ray_W(*hub_px);
+      std::vector<Vector2d> near;
+      const auto view = view_of(fit, near);
+      if (!view) return;
+      const Vector3d C = cam.centre_W(), ray = cam.ray_W(view->hub);
       if (ray.head<2>().squaredNorm() < 1e-12) return;  // a hub right under the camera: no ridge
+      // What the two legs leave unexplained; the third leg must explain it (and be red or
+      // hidden along its length).
+      const std::vector<Vector2d> rest = view->unexplained(near, {tip_px[a], tip_px[b]});
+      // How many of them a third leg ending at e explains (as unexplained() counts), the
+      // pixels outside the leg's bounding box skipped first: the rest may be thousands of
+      // pixels (another stand in the component).
+      const double half = 0.5 * view->w + 1.5;
+      const auto explained_by = [&](const Vector2d& e) {
+        const double x0 = std::min(e.x(), view->hub.x()) - half, x1 = std::max(e.x(), view->hub.x()) + half;
+        const double y0 = std::min(e.y(), view->hub.y()) - half, y1 = std::max(e.y(), view->hub.y()) + half;
+        int count = 0;
+        for (const auto& q : rest)
+          if (q.x() >= x0 && q.x() <= x1 && q.y() >= y0 && q.y() <= y1 && segment_distance(q, e, view->hub) <= half) ++count;
+        return count;
+      };
       struct Row {
-        double off, s;
+        double off, s, m, perp;
         bool ok;
+        Vector2d hidden;
+        double gap, al, rad;
+        Vector2d ctr;
       };
       std::vector<Row> rows;
       double top = -1;
+      const Vector2d ray_dir = ray.head<2>().normalized();
       for (double al = P.foot_gap_min_deg; al <= P.foot_gap_max_deg + 1e-9; al += 0.5) {
         const auto [rad, off] = apart(ch.len, al);
         const Vector2d ctr = ch.mid + sgn * off * ch.nrm;
@@ -767,26 +1049,77 @@ void detect_tripods(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& c
         for (double hh = h_at - 0.02; h_at > 0 && hh <= h_at + 0.02 + 1e-9; hh += 0.01)
           if (const auto q = legs_score(ctr, {a, b}, hh)) s = std::max(s, *q);
         const bool h_ok = h_at >= P.stand_hub_height_min_m - 0.005 && h_at <= P.stand_hub_height_max_m + 0.005;
-        const Vector2d away = radial_dir(cam, ctr);
-        const bool ok = h_ok && rad >= P.stand_foot_radius_min_m && rad <= P.stand_foot_radius_max_m &&
-                        gaps_within(ctr, {tip_W[a], tip_W[b], ctr + rad * away}, P.stand_foot_gap_min_deg,
-                                    P.stand_foot_gap_max_deg) &&
-                        fits(ctr);
-        rows.push_back({off, s, ok});
+        // How far the centre is from below the hub's pixel ray (the ray is known to a pixel).
+        const Vector2d rel = ctr - C.head<2>();
+        const double perp = std::abs(rel.x() * ray_dir.y() - rel.y() * ray_dir.x());
+        const bool al_ok = al >= P.stand_foot_gap_min_deg - 1e-9 && al <= P.stand_foot_gap_max_deg + 1e-9;
+        const bool ok = al_ok && h_ok && rad >= P.stand_foot_radius_min_m && rad <= P.stand_foot_radius_max_m && fits(ctr);
+        rows.push_back({off, s, std::numeric_limits<double>::infinity(), perp, ok, Vector2d(0, 0), 0.0, al, rad, ctr});
         top = std::max(top, s);
       }
+      // Rows the specification allows and the legs reach; of these the ones nearest below
+      // the hub's ray (all of them where the feet's bisector runs along it), and of those
+      // the ones whose third leg explains the red best.
+      for (Row& r : rows) r.ok = r.ok && r.s >= top - 0.03;
+      double p0 = std::numeric_limits<double>::infinity();
+      for (const Row& r : rows)
+        if (r.ok) p0 = std::min(p0, r.perp);
+      for (Row& r : rows) r.ok = r.ok && r.perp <= p0 + P.stand_ray_tolerance_m;
+      // The third foot for the rows left: where the specification allows it (past b,
+      // away from a, at gaps to both within the stands' angles), the one that explains
+      // most; every 4 degrees, then by 1 degree around the best.
+      for (Row& row : rows) {
+        if (!row.ok) continue;
+        row.ok = false;
+        const double al = row.al, rad = row.rad;
+        const Vector2d ctr = row.ctr;
+        const double th_a = std::atan2(tip_W[a].y() - ctr.y(), tip_W[a].x() - ctr.x());
+        const double th_b = std::atan2(tip_W[b].y() - ctr.y(), tip_W[b].x() - ctr.x());
+        const double turn = std::remainder(th_b - th_a, 2.0 * kPi) >= 0 ? 1.0 : -1.0;  // a -> b, the short way
+        const double g_lo = std::max(P.stand_foot_gap_min_deg, 360.0 - al - P.stand_foot_gap_max_deg);
+        const double g_hi = std::min(P.stand_foot_gap_max_deg, 360.0 - al - P.stand_foot_gap_min_deg);
+        const auto try_gap = [&](double g) {
+          if (g < g_lo - 1e-9 || g > g_hi + 1e-9) return;
+          const double th = th_b + turn * g * kPi / 180.0;
+          const Vector2d f3 = ctr + rad * Vector2d(std::cos(th), std::sin(th));
+          const auto e = cam.project(Vector3d(f3.x(), f3.y(), 0.0));
+          if (!e) return;
+          const double m = view->missing(*e) + static_cast<double>(rest.size()) - explained_by(*e);
+          if (m < row.m) {
+            row.m = m;
+            row.hidden = *e;
+            row.ok = true;
+            row.gap = g;
+          }
+        };
+        for (double g = g_lo; g <= g_hi + 1e-9; g += 4.0) try_gap(g);
+        if (row.ok) {
+          const double g0 = row.gap;
+          for (double dg = -3.0; dg <= 3.0 + 1e-9; dg += 1.0)
+            if (dg != 0.0) try_gap(g0 + dg);
+        }
+      }
+      double m0 = std::numeric_limits<double>::infinity();
+      for (const Row& r : rows)
+        if (r.ok) m0 = std::min(m0, r.m);
+      const double tol = 0.5 * view->w;
       double lo = std::numeric_limits<double>::infinity(), hi = -lo;
       for (const Row& r : rows)
-        if (r.ok && r.s >= top - 0.03) {
+        if (r.ok && r.m <= m0 + tol) {
           lo = std::min(lo, r.off);
           hi = std::max(hi, r.off);
         }
       if (lo > hi) return;
-      const Vector2d ctr = ch.mid + sgn * (0.5 * (lo + hi)) * ch.nrm;
+      const double mid = 0.5 * (lo + hi);
+      const Vector2d ctr = ch.mid + sgn * mid * ch.nrm;
       double hh = fit.hub_m;
       if (hub_scan(ctr, {a, b}, P.hub_height_min_m, P.hub_height_max_m, 0.01, hh) < 0) return;
       fit.p_W = ctr;
       fit.hub_m = hh;
+      const Row* nearest = nullptr;
+      for (const Row& r : rows)
+        if (r.ok && r.m <= m0 + tol && (!nearest || std::abs(r.off - mid) < std::abs(nearest->off - mid))) nearest = &r;
+      if (nearest) fit.hidden_px = nearest->hidden;
     };
     // The best feet hypothesis; with an anchor (the mast top's point) only centres consistent
     // with it count.
@@ -804,9 +1137,23 @@ void detect_tripods(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& c
             if (!gaps_ok(ctr, {tip_W[a], tip_W[b], tip_W[c]}) || !fits(ctr)) continue;
             double hh = 0;
             const double s = hub_scan(ctr, {a, b, c}, P.hub_height_min_m, P.hub_height_max_m, 0.02, hh);
-            if (s > best.score) best = {s, ctr, hh, {a, b, c}};
+            if (s <= best.score) continue;
+            // A "foot" next to where the legs meet is a hull corner of the hub.
+            if (const auto guess = cam.project(Vector3d(ctr.x(), ctr.y(), hh))) {
+              const Vector2d hub = hub_pixel({a, b, c}, *guess);
+              if ((tip_px[a] - hub).norm() * mpp < 0.08 || (tip_px[b] - hub).norm() * mpp < 0.08 ||
+                  (tip_px[c] - hub).norm() * mpp < 0.08)
+                continue;
+            }
+            best = {s, ctr, hh, {a, b, c}, std::nullopt};
           }
-      if (best.score < 0.8) {
+      // Three feet that leave red around the hub unexplained (a leg pointing to the nadir
+      // shows no hull tip, and a hull corner of the hub passed for a foot): two feet and
+      // that leg may explain it better.
+      std::optional<Misfit> best_m;
+      if (best.feet.size() == 3) best_m = misfit_of(best);
+      const bool three_short = best_m && static_cast<double>(best_m->unexplained) * mpp * mpp > P.stand_unexplained_m2;
+      if (best.score < 0.8 || three_short) {
         // Two feet visible (the third hidden): the centre lies on their bisector at the
         // central angle whose hub the legs reach.
         TripodFit pair_best;
@@ -826,7 +1173,7 @@ void detect_tripods(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& c
           double hh = 0;
           const double sc = hub_scan(ctr, {a, b}, h_lo, h_hi, h_step, hh) * 0.95 - 0.02 * std::abs(al - 120.0) / 20.0 -
                             (hidden_ok ? 0.0 : 0.1);
-          if (sc > fit.score) fit = {sc, ctr, hh, {a, b}};
+          if (sc > fit.score) fit = {sc, ctr, hh, {a, b}, std::nullopt};
         };
         struct Coarse {
           double score;
@@ -855,7 +1202,12 @@ void detect_tripods(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& c
           }
         }
         if (pair_best.feet.size() == 2) ridge_middle(pair_best, fits);
-        if (pair_best.score > best.score) best = pair_best;
+        if (!three_short) {
+          if (pair_best.score > best.score) best = pair_best;
+        } else if (pair_best.score >= 0.6) {
+          const auto pm = misfit_of(pair_best);
+          if (pm && pm->total < best_m->total) best = pair_best;
+        }
       }
       return best;
     };

@@ -10,10 +10,15 @@
 //    the lines' intersection (not the blob centroid), back-projected at the box-top height,
 //    which is measured from how far the box's visible sides reach toward the nadir (boxes
 //    differ in height; target_height_m where the sides do not show, e.g. under the camera);
-//  - tripods (point feet_center): the component's convex-hull tips are the foot ends on
-//    the floor; the three feet whose circumcircle has a plausible radius and gaps and whose
-//    legs (sampled in the mask) meet at a hub above the circle's centre give the point;
-//    when a foot is hidden (e.g. under the mast), two feet and the hub's viewing ray do;
+//  - tripods (point feet_center): the component's convex-hull tips, each moved onto its
+//    leg's centre line (fitted through the red runs across the leg), are the foot ends on
+//    the floor; the hub's pixel is where the legs' lines meet; the three feet whose
+//    circumcircle has a plausible radius and gaps and whose legs (sampled in the mask)
+//    meet at a hub above the circle's centre give the point; when a foot is hidden (under
+//    the mast or the hub) or its short leg points from the hub toward the nadir (inside
+//    the other legs' hull: no hull tip), two feet, the hub's viewing ray and the stands'
+//    specification do, the third foot put where its leg explains the red the two legs
+//    leave (the stand drawn as the photo shows it: legs, hub disc, mast strip);
 //    the mast's dark top cap, at the known mast height right above the point, is a second
 //    measurement: fused with the feet's, and it decides between feet hypotheses where they
 //    disagree (a hidden foot leaves two feet ambiguous along the hub's line of sight);
@@ -72,7 +77,17 @@ struct DetectorParams {
   double stand_hub_height_max_m = 0.80;
   double stand_foot_gap_min_deg = 100.0;
   double stand_foot_gap_max_deg = 140.0;
-  double mast_height_m = 1.8;          // [m] the mast's top above the floor (0: do not use it)
+  // Red around a three-feet fit's hub that its legs do not explain, beyond which two feet
+  // and a leg toward the nadir are tried too (a 2.5 cm leg 4 cm long).
+  double stand_unexplained_m2 = 0.001;
+  // How far (beyond the nearest) a two-feet centre may be from below the hub's pixel ray.
+  double stand_ray_tolerance_m = 0.01;
+  double hub_radius_m = 0.04;          // [m] the hub's disc (legs shorter than it in the photo hide under it)
+  double mast_width_m = 0.04;          // [m] the widest mast: a leg under its strip in the photo is hidden
+  // [m] the mast's top above the floor (0: do not use its top). Callers that know it set
+  // it: vlrr-perception from obstacle_height_m (the height kept clear), `perception eval`
+  // from the scene's obstacles; in both, 0 in the config still turns the top off.
+  double mast_height_m = 1.8;
   double mast_height_sigma_m = 0.05;   // [m] its uncertainty
   double mast_top_radius_m = 0.05;     // [m] the dark cap on the mast's top (what it holds)
   double mast_top_dark_ratio = 0.30;   // cap pixel: V below this share of the median V around it
@@ -111,6 +126,10 @@ struct DetectorParams {
     v("stand_hub_height_max_m", stand_hub_height_max_m, greater_than(0.0));
     v("stand_foot_gap_min_deg", stand_foot_gap_min_deg, in_range(30.0, 180.0));
     v("stand_foot_gap_max_deg", stand_foot_gap_max_deg, in_range(30.0, 180.0));
+    v("stand_unexplained_m2", stand_unexplained_m2, greater_than(0.0));
+    v("stand_ray_tolerance_m", stand_ray_tolerance_m, greater_than(0.0));
+    v("hub_radius_m", hub_radius_m, greater_than(0.0));
+    v("mast_width_m", mast_width_m, greater_than(0.0));
     v("mast_height_m", mast_height_m, in_range(0.0, 10.0));
     v("mast_height_sigma_m", mast_height_sigma_m, greater_than(0.0));
     v("mast_top_radius_m", mast_top_radius_m, greater_than(0.0));

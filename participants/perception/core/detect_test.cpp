@@ -1,5 +1,6 @@
 #include "participants/perception/core/detect.hpp"
 
+#include "participants/perception/core/colors.hpp"
 #include "participants/perception/core/eval.hpp"
 #include "participants/perception/core/render.hpp"
 #include "participants/perception/core/test_util.hpp"
@@ -36,7 +37,7 @@ void expect_accurate(const Scene& s, const RenderOptions& ro, std::uint64_t seed
 TEST(Detect, GivenPaperScene1RenderedWithDefaultsThenEveryObjectWithin5cm) {
   // Seed 1: obstacle 2's third foot hides under its mast, the two others lie nearly
   // symmetric about the hub's line of sight, and its mast top is outside the photo: the
-  // point is open along that line (see the ridge test below), about 3 cm off.
+  // point is open along that line (see the ridge test below), under 1 cm off.
   expect_accurate(paper_scene(1), RenderOptions{}, 1, 0.05);
 }
 
@@ -72,16 +73,35 @@ TEST(Detect, GivenHiddenFootAndMastTopInViewThenPointFromTheTopWithin2cm) {
 TEST(Detect, GivenTwoFeetAndNoMastTopThenMiddleOfWhatTheStandSpecificationAllows) {
   // Scene 1, seed 1, obstacle 2: central angles 103-141 degrees with hubs at 0.50-0.80 m
   // all put the hub on its pixel (11 cm of centres along the line of sight). The stands'
-  // foot radius (at most 0.40 m) and angles (at most 140 degrees) leave 125-140 degrees,
-  // whose middle is 3.2 cm from the truth; without the specification the hub-height prior
-  // alone picks an end of the ridge, 8 cm off.
+  // foot radius (at most 0.40 m) and angles (at most 140 degrees) leave 125-140 degrees;
+  // the hub where the legs' lines meet and the third foot hidden under the mast narrow it
+  // further (3.2 cm off with the stretch's middle alone, 0.8 cm now); without the
+  // specification the hub-height prior alone picks an end of the ridge, 8 cm off.
   DetectorParams no_spec;
   no_spec.stand_foot_radius_min_m = 10.0;  // no point of the ridge meets it: the prior decides
   const double with = obstacle_error(paper_scene(1), 1, DetectorParams{}, 1);
   const double without = obstacle_error(paper_scene(1), 1, no_spec, 1);
-  EXPECT_LE(with, 0.04);
+  EXPECT_LE(with, 0.02);
   EXPECT_GT(without, 0.06) << "the case is no longer open along the line of sight";
   RecordProperty("error_cm", std::to_string(100 * with));
+}
+
+TEST(Detect, GivenThirdLegTowardTheNadirThenTwoFeetAndThatLegGiveThePoint) {
+  // Scene 1, seed 83, obstacle 2, and scene 4, seed 7, obstacle 4: the third foot lies
+  // between the hub and the nadir in the photo, so its short leg shows inside the other
+  // two legs' hull and leaves no hull tip; a hull corner of the hub passed for the third
+  // foot (7.9 and 5.8 cm off). The hub where the two legs' lines meet, and the third leg
+  // that explains the red they leave, give the point.
+  const Scene s4 = load_scene(testing::source_dir() + "/scenes/scene4_clutter.yaml");
+  EXPECT_LE(obstacle_error(paper_scene(1), 83, DetectorParams{}, 1), 0.02);
+  EXPECT_LE(obstacle_error(s4, 7, DetectorParams{}, 3), 0.02);
+}
+
+TEST(Detect, GivenClutterSceneStandAtThePhotosEdgeThenWithin5cm) {
+  // Scene 4's stand at (-2.05, 0.65) sits at the photo's edge with its mast top outside;
+  // these seeds put it 5.0-6.3 cm off before the legs' lines and the third leg's fit.
+  const Scene s = load_scene(testing::source_dir() + "/scenes/scene4_clutter.yaml");
+  for (std::uint64_t seed : {24, 35, 53, 61}) expect_accurate(s, RenderOptions{}, seed, 0.05);
 }
 
 TEST(Detect, GivenMastTopBesideABoxThenFoundAndPointWithin2cm) {
@@ -127,6 +147,25 @@ TEST(Detect, GivenOtherSeedsWhenPaperScenesRenderedThenEveryObjectWithin5cm) {
 
 TEST(Detect, GivenHardLightNoiseAndDistractorsThenStillEveryObject) {
   for (std::uint64_t seed : {2, 7, 11}) expect_accurate(paper_scene(2), hard_render_options(), seed, 0.05);
+}
+
+TEST(Detect, GivenDimLightWhenABoxSideFallsBelowTheColoursBrightnessThenStillFound) {
+  // Scene 1, varied conditions of seed 24: dark grey floor, dim light; the box's shaded
+  // side reads as yellow's hue and saturation but below its brightness floor, and the
+  // box's solidity fell to 0.70 (target 3 missed). The box's colour in shade counts.
+  expect_accurate(paper_scene(1), varied_render_options(RenderOptions{}, 24), 24, 0.05);
+}
+
+TEST(Detect, GivenOverexposedOrangeBoxWithAnXThenNotTakenForYellow) {
+  // Scene 4, varied conditions of seed 32: an orange distractor box with an X under a
+  // lamp; its clipped red channel moves its pixels' hue into yellow's range (a false
+  // target). Its median hue (21) is below a yellow box's (25-30).
+  const Scene s = load_scene(testing::source_dir() + "/scenes/scene4_clutter.yaml");
+  expect_accurate(s, varied_render_options(RenderOptions{}, 32), 32, 0.05);
+  ASSERT_TRUE(median_hue_range("yellow").has_value());
+  EXPECT_EQ(median_hue_range("yellow")->first, 23);
+  EXPECT_FALSE(median_hue_range("red").has_value());  // wraps around 0: no median test
+  EXPECT_THROW(median_hue_range("mauve"), std::invalid_argument);
 }
 
 TEST(Detect, GivenRedMastAndGreyFloorThenStillEveryObject) {
