@@ -59,6 +59,10 @@ namespace vlrr::cli {
 
 namespace {
 
+int64_t dds_time_ns(const eprosima::fastrtps::rtps::Time_t& t) {
+  return static_cast<int64_t>(t.seconds()) * 1000000000LL + static_cast<int64_t>(t.nanosec());
+}
+
 namespace fdds = eprosima::fastdds::dds;
 using eprosima::fastrtps::Duration_t;
 
@@ -255,10 +259,7 @@ class Subscriptions {
       fdds::SampleInfo info;
       while (r->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
         if (!info.valid_data) continue;
-        const auto ns = [](const auto& x) {  // a DDS time in nanoseconds
-          return static_cast<int64_t>(x.seconds()) * 1000000000LL + static_cast<int64_t>(x.nanosec());
-        };
-        int64_t t = ns(info.reception_timestamp);
+        int64_t t = dds_time_ns(info.reception_timestamp);
         if (t <= 0) t = SystemClock().now_ns();
         // A latched (transient-local) sample that arrived late because discovery was still
         // under way is stamped when it was written, if that was during the recording: a
@@ -267,7 +268,7 @@ class Subscriptions {
         // the plan reached the bag 3.3 s after the NMPC had it.) Older samples, written
         // before the recording began, keep their arrival time, as rosbag2 stamps them.
         if (transient_local) {
-          const int64_t src = ns(info.source_timestamp);
+          const int64_t src = dds_time_ns(info.source_timestamp);
           if (src >= start_ns && src < t - kLateSampleNs) t = src;
         }
         recorder->push(index, t, std::move(sample.bytes));

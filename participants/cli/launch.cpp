@@ -52,10 +52,11 @@ int try_bind_udp(int port) {
 }
 }  // namespace
 
-// A port below the kernel's ephemeral range and clear of the RTPS port blocks: an ephemeral one, handed back by the kernel and
-// closed again, can be handed to another socket (a DDS participant's sender, another test)
-// before the ingest binds it ("Address already in use", seen once under ctest -j2); below
-// the range only an explicit bind can take it.
+// A port below the kernel's ephemeral range and clear of the RTPS port blocks: an
+// ephemeral one, handed back by the kernel and closed again, can be handed to another
+// socket (a DDS participant's sender, another test) before the ingest binds it ("Address
+// already in use", seen once under ctest -j2); below the range only an explicit bind can
+// take it.
 int free_udp_port() {
   int eph_lo = 32768;
   if (std::ifstream f("/proc/sys/net/ipv4/ip_local_port_range"); f) f >> eph_lo;

@@ -57,6 +57,15 @@ std::string label_of(const ObjectDescription& d) {
 }
 
 // Metres per pixel near the image centre on the plane z (the smallest in a nadir photo).
+// The median bin of a histogram of `total` counts: the first bin where the running count
+// reaches half (bins when it never does).
+int histogram_median(const int* hist, int bins, long total) {
+  long acc = 0;
+  for (int b = 0; b < bins; ++b)
+    if ((acc += hist[b]) * 2 >= total) return b;
+  return bins;
+}
+
 double centre_mpp(const PinholeCamera& cam, double z) {
   const double m = cam.metres_per_pixel(Vector2d(cam.cx(), cam.cy()), z);
   return std::isfinite(m) ? m : (cam.centre_W().z() - z) / cam.fx();
@@ -350,9 +359,7 @@ void detect_marked_boxes(const cv::Mat& hsv, MaskCache& masks, const PinholeCame
     }
     if (yp.size() < 30) continue;
     if (median_hue) {
-      int hacc = 0, hmed = 0;
-      for (; hmed < 180; ++hmed)
-        if ((hacc += hhist[hmed]) * 2 >= static_cast<int>(yp.size())) break;
+      const int hmed = histogram_median(hhist.data(), 180, static_cast<long>(yp.size()));
       if (hmed < median_hue->first || hmed > median_hue->second) continue;  // another colour's highlight
     }
     std::vector<cv::Point> hull;
@@ -370,14 +377,7 @@ void detect_marked_boxes(const cv::Mat& hsv, MaskCache& masks, const PinholeCame
     const double aspect = std::max(rr.size.width, rr.size.height) / std::max(1.0f, std::min(rr.size.width, rr.size.height));
     if (!at_border && aspect > P.max_box_aspect) continue;
     // Median brightness of the blob, for a local (light-independent) darkness threshold.
-    int acc = 0, med = 0;
-    for (int v = 0; v < 256; ++v) {
-      acc += vhist[v];
-      if (acc * 2 >= static_cast<int>(yp.size())) {
-        med = v;
-        break;
-      }
-    }
+    const int med = histogram_median(vhist.data(), 256, static_cast<long>(yp.size()));
     const int dark_thr = static_cast<int>(med * P.dark_value_ratio);
     // Marking pixels: inside the hull, not the blob colour, dark.
     cv::Mat inside = cv::Mat::zeros(bb.size(), CV_8U);
@@ -502,18 +502,18 @@ void detect_marked_boxes(const cv::Mat& hsv, MaskCache& masks, const PinholeCame
 
 // ---------------- tripods ----------------
 
+// Whether the pixel nearest q is set in the mask (false outside it).
+bool in_mask(const cv::Mat& mask, const Vector2d& q) {
+  const int c = static_cast<int>(std::lround(q.x())), r = static_cast<int>(std::lround(q.y()));
+  return c >= 0 && r >= 0 && c < mask.cols && r < mask.rows && mask.at<uchar>(r, c) != 0;
+}
+
 // Share of the samples on the segment a -> b that fall in the mask.
 double segment_score(const cv::Mat& mask, const Vector2d& a, const Vector2d& b) {
-  const double len = (b - a).norm();
-  const int n = std::max(6, static_cast<int>(len / 2.0));
-  int hit = 0, total = 0;
-  for (int i = 1; i <= n; ++i) {
-    const Vector2d p = a + (b - a) * (static_cast<double>(i) / (n + 1));
-    const int c = static_cast<int>(std::lround(p.x())), r = static_cast<int>(std::lround(p.y()));
-    ++total;
-    if (c >= 0 && r >= 0 && c < mask.cols && r < mask.rows && mask.at<uchar>(r, c)) ++hit;
-  }
-  return total ? static_cast<double>(hit) / total : 0.0;
+  const int n = std::max(6, static_cast<int>((b - a).norm() / 2.0));
+  int hit = 0;
+  for (int i = 1; i <= n; ++i) hit += in_mask(mask, a + (b - a) * (static_cast<double>(i) / (n + 1))) ? 1 : 0;
+  return static_cast<double>(hit) / n;
 }
 
 bool circumcircle(const Vector2d& a, const Vector2d& b, const Vector2d& c, Vector2d& centre, double& radius) {
@@ -533,11 +533,6 @@ struct TripodFit {
   std::vector<int> feet;              // indices into the tips
   std::optional<Vector2d> hidden_px;  // a two-feet fit: where the third foot shows (its leg hidden or short)
 };
-
-bool in_mask(const cv::Mat& mask, const Vector2d& q) {
-  const int c = static_cast<int>(std::lround(q.x())), r = static_cast<int>(std::lround(q.y()));
-  return c >= 0 && r >= 0 && c < mask.cols && r < mask.rows && mask.at<uchar>(r, c) != 0;
-}
 
 double segment_distance(const Vector2d& p, const Vector2d& a, const Vector2d& b) {
   const Vector2d ab = b - a;
@@ -568,12 +563,21 @@ struct StandView {
     }
     return miss * w;
   }
+  // Whether the leg from foot covers q (its half width and 1.5 px); the leg's bounding box
+  // first, since callers ask for thousands of pixels (another stand in the component).
+  bool on_leg(const Vector2d& q, const Vector2d& foot) const {
+    const double half = 0.5 * w + 1.5;
+    if (q.x() < std::min(foot.x(), hub.x()) - half || q.x() > std::max(foot.x(), hub.x()) + half ||
+        q.y() < std::min(foot.y(), hub.y()) - half || q.y() > std::max(foot.y(), hub.y()) + half)
+      return false;
+    return segment_distance(q, foot, hub) <= half;
+  }
   // The pixels of px that no leg from feet, nor the hub or the mast, explains.
   std::vector<Vector2d> unexplained(const std::vector<Vector2d>& px, const std::vector<Vector2d>& feet) const {
     std::vector<Vector2d> out;
     for (const auto& q : px) {
       bool ok = hidden(q);
-      for (std::size_t k = 0; !ok && k < feet.size(); ++k) ok = segment_distance(q, feet[k], hub) <= 0.5 * w + 1.5;
+      for (std::size_t k = 0; !ok && k < feet.size(); ++k) ok = on_leg(q, feet[k]);
       if (!ok) out.push_back(q);
     }
     return out;
@@ -671,6 +675,61 @@ std::optional<Vector2d> lines_meet(const std::vector<const LegLine*>& lines, con
   return Vector2d(A.ldlt().solve(rhs));
 }
 
+// A foot end as the photo shows it: its pixel, its point on the floor, and its leg's line.
+struct FootTip {
+  Vector2d px, W;
+  std::optional<LegLine> leg;
+};
+
+// The foot ends of a tripod component: clusters of neighbouring hull vertices (a square leg
+// end gives two), each moved onto its leg's centre line (a hull tip that is one corner of
+// a leg's flat end is half a leg off it); tips cut by the photo's edge are not foot ends.
+std::vector<FootTip> foot_tips(const cv::Mat& mask, const std::vector<cv::Point>& hull, const PinholeCamera& cam, double mpp) {
+  const double cluster_px = 2.5 * 0.025 / mpp + 2.0;
+  std::vector<std::vector<Vector2d>> clusters;
+  for (const auto& h : hull) {
+    const Vector2d p(h.x, h.y);
+    if (!clusters.empty() && (clusters.back().front() - p).norm() <= cluster_px)
+      clusters.back().push_back(p);
+    else
+      clusters.push_back({p});
+  }
+  if (clusters.size() > 1 && (clusters.front().front() - clusters.back().back()).norm() <= cluster_px &&
+      (clusters.front().front() - clusters.back().front()).norm() <= cluster_px) {
+    clusters.front().insert(clusters.front().end(), clusters.back().begin(), clusters.back().end());
+    clusters.pop_back();
+  }
+  std::vector<FootTip> tips;
+  for (const auto& cl : clusters) {
+    Vector2d m(0, 0);
+    for (const auto& p : cl) m += p;
+    m /= static_cast<double>(cl.size());
+    if (!cam.in_image(m, 2.0)) continue;  // cut by the photo's edge: not a foot end
+    const auto w = cam.pixel_to_world(m, 0.0);
+    if (!w) continue;
+    FootTip t{m, w->head<2>(), std::nullopt};
+    if (const auto line = leg_line(mask, m, 0.7 / mpp)) {
+      const Vector2d on = line->p + (m - line->p).dot(line->d) * line->d;
+      const auto w_on = cam.pixel_to_world(on, 0.0);
+      if ((on - m).norm() <= 0.03 / mpp && w_on) t = {on, w_on->head<2>(), line};  // else not this tip's leg
+    }
+    tips.push_back(t);
+  }
+  // Two tips on one leg line close together are the corners of one flat foot end (split
+  // by the hull): the end is the one farther from the hub.
+  std::vector<bool> drop(tips.size(), false);
+  for (std::size_t i = 0; i < tips.size(); ++i)
+    for (std::size_t j = 0; j < tips.size(); ++j) {
+      if (i == j || drop[i] || drop[j] || !tips[i].leg || !tips[j].leg) continue;
+      if (tips[i].leg->d.dot(tips[j].leg->d) < 0.995 || (tips[i].px - tips[j].px).norm() > 0.05 / mpp) continue;
+      if ((tips[j].px - tips[i].px).dot(tips[i].leg->d) > 0) drop[j] = true;  // j lies toward the hub from i
+    }
+  std::vector<FootTip> kept;
+  for (std::size_t i = 0; i < tips.size(); ++i)
+    if (!drop[i]) kept.push_back(tips[i]);
+  return kept;
+}
+
 // A measured point with its 2-D covariance, e.g. the mast top's back-projection.
 struct Anchor {
   Vector2d p{0, 0};
@@ -741,9 +800,7 @@ std::optional<Anchor> mast_top_point(const cv::Mat& hsv, const PinholeCamera& ca
   int hist[256] = {0};
   for (int r = 0; r < v.rows; ++r)
     for (int c = 0; c < v.cols; ++c) ++hist[v.at<uchar>(r, c)];
-  int med = 0;
-  for (int acc = 0; med < 256; ++med)
-    if ((acc += hist[med]) * 2 >= roi.area()) break;
+  const int med = histogram_median(hist, 256, roi.area());
   cv::Mat dark, dist;
   cv::threshold(v, dark, P.mast_top_dark_ratio * med, 255, cv::THRESH_BINARY_INV);
   cv::distanceTransform(dark, dist, cv::DIST_L2, cv::DIST_MASK_PRECISE);  // exact: the roundness test below squares its error
@@ -807,70 +864,8 @@ void detect_tripods(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& c
     if (all.size() < 3) continue;
     std::vector<cv::Point> hull;
     cv::convexHull(all, hull);
-    // Tips: clusters of neighbouring hull vertices (a square leg end gives two).
-    const double cluster_px = 2.5 * 0.025 / mpp + 2.0;
-    std::vector<std::vector<Vector2d>> clusters;
-    for (const auto& h : hull) {
-      const Vector2d p(h.x, h.y);
-      if (!clusters.empty() && (clusters.back().front() - p).norm() <= cluster_px)
-        clusters.back().push_back(p);
-      else
-        clusters.push_back({p});
-    }
-    if (clusters.size() > 1 && (clusters.front().front() - clusters.back().back()).norm() <= cluster_px &&
-        (clusters.front().front() - clusters.back().front()).norm() <= cluster_px) {
-      clusters.front().insert(clusters.front().end(), clusters.back().begin(), clusters.back().end());
-      clusters.pop_back();
-    }
-    std::vector<Vector2d> tip_px, tip_W;
-    for (const auto& cl : clusters) {
-      Vector2d m(0, 0);
-      for (const auto& p : cl) m += p;
-      m /= static_cast<double>(cl.size());
-      if (!cam.in_image(m, 2.0)) continue;  // cut by the photo's edge: not a foot end
-      const auto w = cam.pixel_to_world(m, 0.0);
-      if (!w) continue;
-      tip_px.push_back(m);
-      tip_W.push_back(w->head<2>());
-    }
-    // Each tip onto its leg's centre line: a hull tip that is one corner of a leg's flat
-    // end is half a leg off it.
-    std::vector<std::optional<LegLine>> leg_of(tip_px.size());
-    for (std::size_t i = 0; i < tip_px.size(); ++i) {
-      const auto line = leg_line(mask, tip_px[i], 0.7 / mpp);
-      if (!line) continue;
-      const Vector2d on = line->p + (tip_px[i] - line->p).dot(line->d) * line->d;
-      if ((on - tip_px[i]).norm() > 0.03 / mpp) continue;  // not this tip's leg
-      const auto w = cam.pixel_to_world(on, 0.0);
-      if (!w) continue;
-      tip_px[i] = on;
-      tip_W[i] = w->head<2>();
-      leg_of[i] = line;
-    }
-    {
-      // Two tips on one leg line close together are the corners of one flat foot end
-      // (split by the hull): the end is the one farther from the hub.
-      std::vector<bool> drop(tip_px.size(), false);
-      for (std::size_t i = 0; i < tip_px.size(); ++i)
-        for (std::size_t j = 0; j < tip_px.size(); ++j) {
-          if (i == j || drop[i] || drop[j] || !leg_of[i] || !leg_of[j]) continue;
-          const LegLine &li = *leg_of[i], &lj = *leg_of[j];
-          if (li.d.dot(lj.d) < 0.995 || (tip_px[i] - tip_px[j]).norm() > 0.05 / mpp) continue;
-          if ((tip_px[j] - tip_px[i]).dot(li.d) > 0) drop[j] = true;  // j lies toward the hub from i
-        }
-      std::size_t k = 0;
-      for (std::size_t i = 0; i < tip_px.size(); ++i)
-        if (!drop[i]) {
-          tip_px[k] = tip_px[i];
-          tip_W[k] = tip_W[i];
-          leg_of[k] = leg_of[i];
-          ++k;
-        }
-      tip_px.resize(k);
-      tip_W.resize(k);
-      leg_of.resize(k);
-    }
-    const int nt = static_cast<int>(tip_px.size());
+    std::vector<FootTip> tips = foot_tips(mask, hull, cam, mpp);
+    const int nt = static_cast<int>(tips.size());
     std::vector<bool> used(nt, false);
     std::vector<Vector2d> red_px;
     {
@@ -882,7 +877,7 @@ void detect_tripods(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& c
     // The hub's pixel: where the feet's leg lines meet, if near the guess.
     const auto hub_pixel = [&](const std::vector<int>& feet, const Vector2d& guess) {
       std::vector<const LegLine*> lines;
-      for (int f : feet) lines.push_back(leg_of[f] ? &*leg_of[f] : nullptr);
+      for (int f : feet) lines.push_back(tips[f].leg ? &*tips[f].leg : nullptr);
       const auto h = lines_meet(lines, guess);
       return h && (*h - guess).norm() <= 0.15 / mpp ? *h : guess;
     };
@@ -900,7 +895,7 @@ void detect_tripods(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& c
       v.top = top ? Vector2d(*top + (v.hub - *hub)) : v.hub;
       std::vector<double> ws;
       for (int f : fit.feet) {
-        const auto w = leg_widths(mask, tip_px[f], v.hub);
+        const auto w = leg_widths(mask, tips[f].px, v.hub);
         ws.insert(ws.end(), w.begin(), w.end());
       }
       const double mpp_hub = local_mpp(cam, *hub, fit.hub_m);
@@ -929,7 +924,7 @@ void detect_tripods(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& c
       const auto v = view_of(fit, near);
       if (!v) return std::nullopt;
       std::vector<Vector2d> feet;
-      for (int f : fit.feet) feet.push_back(tip_px[f]);
+      for (int f : fit.feet) feet.push_back(tips[f].px);
       if (fit.hidden_px) feet.push_back(*fit.hidden_px);
       Misfit m;
       m.unexplained = v->unexplained(near, feet).size();
@@ -937,16 +932,18 @@ void detect_tripods(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& c
       for (const auto& f : feet) m.total += v->missing(f);
       return m;
     };
+    // A "foot" within 8 cm of the hub's pixel is a hull corner of the hub, not a foot.
+    const auto foot_at_hub = [&](const std::vector<int>& feet, const Vector2d& hub) {
+      return std::any_of(feet.begin(), feet.end(), [&](int f) { return (tips[f].px - hub).norm() * mpp < 0.08; });
+    };
     // How well the legs from `feet` reach a hub at height hh above pw (nothing: no hub pixel,
-    // or a "foot" next to the hub, i.e. a hull corner of the hub, not a foot).
+    // or a foot at the hub).
     const auto legs_score = [&](const Vector2d& pw, const std::vector<int>& feet, double hh) -> std::optional<double> {
       const auto hub = cam.project(Vector3d(pw.x(), pw.y(), hh));
-      if (!hub) return std::nullopt;
-      for (int f : feet)
-        if ((tip_px[f] - *hub).norm() * mpp < 0.08) return std::nullopt;
+      if (!hub || foot_at_hub(feet, *hub)) return std::nullopt;
       double s = 0, smin = 1;
       for (int f : feet) {
-        const double q = segment_score(score_mask, tip_px[f], *hub);
+        const double q = segment_score(score_mask, tips[f].px, *hub);
         s += q;
         smin = std::min(smin, q);
       }
@@ -987,9 +984,9 @@ void detect_tripods(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& c
       double len;
     };
     const auto chord_of = [&](int a, int b) {
-      const Vector2d ab = tip_W[b] - tip_W[a];
+      const Vector2d ab = tips[b].W - tips[a].W;
       const double len = ab.norm();
-      return Chord{0.5 * (tip_W[a] + tip_W[b]), Vector2d(-ab.y() / len, ab.x() / len), len};
+      return Chord{0.5 * (tips[a].W + tips[b].W), Vector2d(-ab.y() / len, ab.x() / len), len};
     };
     const auto apart = [](double len, double al_deg) {
       const double half = al_deg * kPi / 360.0;
@@ -1015,24 +1012,16 @@ void detect_tripods(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& c
       if (ray.head<2>().squaredNorm() < 1e-12) return;  // a hub right under the camera: no ridge
       // What the two legs leave unexplained; the third leg must explain it (and be red or
       // hidden along its length).
-      const std::vector<Vector2d> rest = view->unexplained(near, {tip_px[a], tip_px[b]});
-      // How many of them a third leg ending at e explains (as unexplained() counts), the
-      // pixels outside the leg's bounding box skipped first: the rest may be thousands of
-      // pixels (another stand in the component).
-      const double half = 0.5 * view->w + 1.5;
+      const std::vector<Vector2d> rest = view->unexplained(near, {tips[a].px, tips[b].px});
+      // How many of them a third leg ending at e explains.
       const auto explained_by = [&](const Vector2d& e) {
-        const double x0 = std::min(e.x(), view->hub.x()) - half, x1 = std::max(e.x(), view->hub.x()) + half;
-        const double y0 = std::min(e.y(), view->hub.y()) - half, y1 = std::max(e.y(), view->hub.y()) + half;
-        int count = 0;
-        for (const auto& q : rest)
-          if (q.x() >= x0 && q.x() <= x1 && q.y() >= y0 && q.y() <= y1 && segment_distance(q, e, view->hub) <= half) ++count;
-        return count;
+        return static_cast<int>(std::count_if(rest.begin(), rest.end(), [&](const Vector2d& q) { return view->on_leg(q, e); }));
       };
       struct Row {
         double off, s, m, perp;
-        bool ok;
+        bool ok;  // still a candidate after the filters so far
         Vector2d hidden;
-        double gap, al, rad;
+        double al, rad;
         Vector2d ctr;
       };
       std::vector<Row> rows;
@@ -1054,7 +1043,7 @@ void detect_tripods(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& c
         const double perp = std::abs(rel.x() * ray_dir.y() - rel.y() * ray_dir.x());
         const bool al_ok = al >= P.stand_foot_gap_min_deg - 1e-9 && al <= P.stand_foot_gap_max_deg + 1e-9;
         const bool ok = al_ok && h_ok && rad >= P.stand_foot_radius_min_m && rad <= P.stand_foot_radius_max_m && fits(ctr);
-        rows.push_back({off, s, std::numeric_limits<double>::infinity(), perp, ok, Vector2d(0, 0), 0.0, al, rad, ctr});
+        rows.push_back({off, s, std::numeric_limits<double>::infinity(), perp, ok, Vector2d(0, 0), al, rad, ctr});
         top = std::max(top, s);
       }
       // Rows the specification allows and the legs reach; of these the ones nearest below
@@ -1070,14 +1059,14 @@ void detect_tripods(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& c
       // most; every 4 degrees, then by 1 degree around the best.
       for (Row& row : rows) {
         if (!row.ok) continue;
-        row.ok = false;
         const double al = row.al, rad = row.rad;
         const Vector2d ctr = row.ctr;
-        const double th_a = std::atan2(tip_W[a].y() - ctr.y(), tip_W[a].x() - ctr.x());
-        const double th_b = std::atan2(tip_W[b].y() - ctr.y(), tip_W[b].x() - ctr.x());
+        const double th_a = std::atan2(tips[a].W.y() - ctr.y(), tips[a].W.x() - ctr.x());
+        const double th_b = std::atan2(tips[b].W.y() - ctr.y(), tips[b].W.x() - ctr.x());
         const double turn = std::remainder(th_b - th_a, 2.0 * kPi) >= 0 ? 1.0 : -1.0;  // a -> b, the short way
         const double g_lo = std::max(P.stand_foot_gap_min_deg, 360.0 - al - P.stand_foot_gap_max_deg);
         const double g_hi = std::min(P.stand_foot_gap_max_deg, 360.0 - al - P.stand_foot_gap_min_deg);
+        double best_g = 0;
         const auto try_gap = [&](double g) {
           if (g < g_lo - 1e-9 || g > g_hi + 1e-9) return;
           const double th = th_b + turn * g * kPi / 180.0;
@@ -1088,13 +1077,13 @@ void detect_tripods(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& c
           if (m < row.m) {
             row.m = m;
             row.hidden = *e;
-            row.ok = true;
-            row.gap = g;
+            best_g = g;
           }
         };
         for (double g = g_lo; g <= g_hi + 1e-9; g += 4.0) try_gap(g);
+        row.ok = std::isfinite(row.m);
         if (row.ok) {
-          const double g0 = row.gap;
+          const double g0 = best_g;
           for (double dg = -3.0; dg <= 3.0 + 1e-9; dg += 1.0)
             if (dg != 0.0) try_gap(g0 + dg);
         }
@@ -1102,10 +1091,10 @@ void detect_tripods(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& c
       double m0 = std::numeric_limits<double>::infinity();
       for (const Row& r : rows)
         if (r.ok) m0 = std::min(m0, r.m);
-      const double tol = 0.5 * view->w;
+      for (Row& r : rows) r.ok = r.ok && r.m <= m0 + 0.5 * view->w;
       double lo = std::numeric_limits<double>::infinity(), hi = -lo;
       for (const Row& r : rows)
-        if (r.ok && r.m <= m0 + tol) {
+        if (r.ok) {
           lo = std::min(lo, r.off);
           hi = std::max(hi, r.off);
         }
@@ -1118,7 +1107,7 @@ void detect_tripods(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& c
       fit.hub_m = hh;
       const Row* nearest = nullptr;
       for (const Row& r : rows)
-        if (r.ok && r.m <= m0 + tol && (!nearest || std::abs(r.off - mid) < std::abs(nearest->off - mid))) nearest = &r;
+        if (r.ok && (!nearest || std::abs(r.off - mid) < std::abs(nearest->off - mid))) nearest = &r;
       if (nearest) fit.hidden_px = nearest->hidden;
     };
     // The best feet hypothesis; with an anchor (the mast top's point) only centres consistent
@@ -1132,19 +1121,15 @@ void detect_tripods(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& c
             if (used[a] || used[b] || used[c]) continue;
             Vector2d ctr;
             double rad;
-            if (!circumcircle(tip_W[a], tip_W[b], tip_W[c], ctr, rad)) continue;
+            if (!circumcircle(tips[a].W, tips[b].W, tips[c].W, ctr, rad)) continue;
             if (rad < P.foot_radius_min_m || rad > P.foot_radius_max_m) continue;
-            if (!gaps_ok(ctr, {tip_W[a], tip_W[b], tip_W[c]}) || !fits(ctr)) continue;
+            if (!gaps_ok(ctr, {tips[a].W, tips[b].W, tips[c].W}) || !fits(ctr)) continue;
             double hh = 0;
             const double s = hub_scan(ctr, {a, b, c}, P.hub_height_min_m, P.hub_height_max_m, 0.02, hh);
             if (s <= best.score) continue;
-            // A "foot" next to where the legs meet is a hull corner of the hub.
-            if (const auto guess = cam.project(Vector3d(ctr.x(), ctr.y(), hh))) {
-              const Vector2d hub = hub_pixel({a, b, c}, *guess);
-              if ((tip_px[a] - hub).norm() * mpp < 0.08 || (tip_px[b] - hub).norm() * mpp < 0.08 ||
-                  (tip_px[c] - hub).norm() * mpp < 0.08)
-                continue;
-            }
+            // The same test at where the legs' lines meet (the scan's hub is coarse).
+            if (const auto guess = cam.project(Vector3d(ctr.x(), ctr.y(), hh)))
+              if (foot_at_hub({a, b, c}, hub_pixel({a, b, c}, *guess))) continue;
             best = {s, ctr, hh, {a, b, c}, std::nullopt};
           }
       // Three feet that leave red around the hub unexplained (a leg pointing to the nadir
@@ -1169,7 +1154,7 @@ void detect_tripods(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& c
           // The third foot is most likely hidden under the mast, i.e. on the floor line from
           // the camera through the centre, on the far side: its gaps must be plausible then.
           const Vector2d away = radial_dir(cam, ctr);
-          const bool hidden_ok = gaps_ok(ctr, {tip_W[a], tip_W[b], ctr + rad * away});
+          const bool hidden_ok = gaps_ok(ctr, {tips[a].W, tips[b].W, ctr + rad * away});
           double hh = 0;
           const double sc = hub_scan(ctr, {a, b}, h_lo, h_hi, h_step, hh) * 0.95 - 0.02 * std::abs(al - 120.0) / 20.0 -
                             (hidden_ok ? 0.0 : 0.1);
@@ -1184,7 +1169,7 @@ void detect_tripods(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& c
         for (int a = 0; a < nt; ++a)
           for (int b = a + 1; b < nt; ++b) {
             if (used[a] || used[b]) continue;
-            const double c = (tip_W[b] - tip_W[a]).norm();
+            const double c = (tips[b].W - tips[a].W).norm();
             if (c < chord_min * 0.9 || c > chord_max * 1.1) continue;
             for (int sgn = -1; sgn <= 1; sgn += 2)
               for (double al = P.foot_gap_min_deg; al <= P.foot_gap_max_deg + 1e-9; al += 6.0) {
@@ -1246,7 +1231,7 @@ void detect_tripods(const cv::Mat& hsv, MaskCache& masks, const PinholeCamera& c
       const auto uv = cam.project(Vector3d(best.p_W.x(), best.p_W.y(), 0.0));
       det.uv_px = uv ? *uv : cc;
       det.confidence = conf;
-      for (int f : best.feet) det.outline_px.push_back(tip_px[f]);
+      for (int f : best.feet) det.outline_px.push_back(tips[f].px);
       if (const auto hub = cam.project(Vector3d(best.p_W.x(), best.p_W.y(), best.hub_m))) det.outline_px.push_back(*hub);
       out.push_back(det);
     }
