@@ -13,8 +13,14 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
-include(CTest)  # defines BUILD_TESTING (ON by default)
-option(VLRR_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+# The main job (the README's first command) builds the participants and the vlrr CLI,
+# nothing else, and needs no test-only package. VLRR_TESTS=ON (the README's test command)
+# builds every test, benchmark and development tool, and configure stops when any package
+# a test needs is missing: nothing is left out silently, in either mode.
+option(VLRR_TESTS "Build and register every test and benchmark (fails when a test dependency is missing)" OFF)
+set(BUILD_TESTING ${VLRR_TESTS} CACHE BOOL "Follows VLRR_TESTS" FORCE)
+set(VLRR_BUILD_BENCHMARKS ${VLRR_TESTS})
+include(CTest)
 
 # --- dependencies, all from Debian 12 packages (docker/install-deps.sh) ---
 find_package(fastcdr REQUIRED)
@@ -29,14 +35,25 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(SQLite3 REQUIRED)
+find_package(CURL REQUIRED)  # the HTTP transport of the LLM/VLM clients (participants/perception)
+find_package(tinyxml2 REQUIRED)  # QoS profile files (vlrr qos check, deploy profile)
 find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)  # DDS-Security keystores (participants/security)
 find_package(Threads REQUIRED)
-if(BUILD_TESTING)
+if(VLRR_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
-endif()
-if(VLRR_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
+  find_package(CycloneDDS REQUIRED)                               # tests/cyclone_peer
+  find_program(CYCLONE_IDLC idlc REQUIRED)
+  pkg_check_modules(NFQ REQUIRED IMPORTED_TARGET libnetfilter_queue)  # tests/support/netdelay.cpp
+  find_program(VLRR_CLANGXX NAMES clang++ clang++-14 REQUIRED)    # the mocap parsers' libFuzzer
+  # programs the tests run (network namespaces, packet filters, capture, keys)
+  foreach(tool ip nft iptables ping tshark openssl)
+    find_program(VLRR_TOOL_${tool} ${tool} REQUIRED)
+  endforeach()
+  # npm clients that judge our output need node and npm, whichever package brought them
+  find_program(VLRR_NODE node REQUIRED)
+  find_program(VLRR_NPM npm REQUIRED)
 endif()
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 

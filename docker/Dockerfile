@@ -11,7 +11,8 @@ WORKDIR /opt/vlrr
 COPY docker/install-deps.sh docker/install-deps.sh
 RUN bash docker/install-deps.sh && rm -rf /var/lib/apt/lists/*
 COPY . .
-RUN rm -rf build && cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DBUILD_TESTING=OFF \
+# The main job's build: the participants and the vlrr CLI, no test (the README's first command).
+RUN rm -rf build && cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release \
     && cmake --build build
 ENV PATH=/opt/vlrr/build/bin:$PATH \
     VLRR_SOURCE_DIR=/opt/vlrr \

@@ -3,15 +3,16 @@
 # run and test, and nothing already present. Idempotent: a second run installs nothing.
 # Used by the README's two commands, by .ci/run and by docker/Dockerfile.
 #
-#   docker/install-deps.sh          build + run dependencies
-#   docker/install-deps.sh --test   also what the test suite needs (cross-vendor peer, capture, fuzzing)
+#   docker/install-deps.sh          what the main job needs to build and run (no test package)
+#   docker/install-deps.sh --test   also what the test suite needs (GoogleTest, Benchmark,
+#                                   cross-vendor peer, capture, fuzzing, namespaces, node)
 set -euo pipefail
 
 want_test=0
 for arg in "$@"; do
   case "$arg" in
     --test) want_test=1 ;;
-    -h|--help) sed -n '2,8p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
     *) echo "install-deps.sh: unknown argument '$arg' (use --test or nothing)" >&2; exit 2 ;;
   esac
 done
@@ -29,14 +30,18 @@ packages=(
   libyaml-cpp-dev libtinyxml2-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libsqlite3-dev libcurl4-openssl-dev
   # DDS-Security keystores (libcrypto)
   libssl-dev
-  # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev
-  # process tools the launcher and tests use
-  procps iproute2
+  # process tools the launcher uses
+  procps
 )
+# Only the test command (--test): nothing of the main job needs these, and configure asks for
+# every one of them with -DVLRR_TESTS=ON. node and npm (the npm clients that judge our
+# output) are checked as commands: Debian's nodejs/npm or a newer node from elsewhere.
 if [ "$want_test" = 1 ]; then
-  packages+=(cyclonedds-dev cyclonedds-tools tshark clang libclang-rt-14-dev openssl nftables
-    iptables libnetfilter-queue-dev iputils-ping)
+  packages+=(libgtest-dev libgmock-dev libbenchmark-dev
+    cyclonedds-dev cyclonedds-tools tshark clang libclang-rt-14-dev openssl nftables
+    iptables iproute2 libnetfilter-queue-dev iputils-ping)
+  command -v node >/dev/null 2>&1 || packages+=(nodejs)
+  command -v npm >/dev/null 2>&1 || packages+=(npm)
 fi
 
 missing=()

@@ -38,7 +38,6 @@ add_dependencies(test_deploy_files vlrr)
 if(TARGET vlrr-nmpc AND TARGET vlrr-safety-monitor AND TARGET vlrr-perception)
   # three hosts in network namespaces (needs root, ip, nft, iptables, ping); link delay by
   # vlrr-netdelay: NFQUEUE verdicts from userspace, for kernels without tc netem
-  pkg_check_modules(NFQ REQUIRED IMPORTED_TARGET libnetfilter_queue)
   add_executable(vlrr-netdelay support/netdelay.cpp)
   target_link_libraries(vlrr-netdelay PRIVATE PkgConfig::NFQ CLI11::CLI11 nlohmann_json::nlohmann_json vlrr_warnings)
   set_target_properties(vlrr-netdelay PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)

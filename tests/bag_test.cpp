@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "participants/bag/reader.hpp"
@@ -209,6 +210,78 @@ TEST(BagProcess, GivenRos2TalkerBagWhenPlayedThenTypedReaderGetsPublishedText) {
   for (int i = 0; i < 10; ++i) want.push_back("Hello, world! " + std::to_string(i));
   std::lock_guard<std::mutex> l(m);
   EXPECT_EQ(texts, want);
+}
+
+// What a folder holds: each file's name, size, modification time and bytes.
+std::map<std::string, std::string> snapshot(const std::string& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    std::ifstream in(e.path(), std::ios::binary);
+    std::stringstream b;
+    b << in.rdbuf();
+    out[e.path().filename().string()] = std::to_string(fs::file_size(e.path())) + "@" +
+                                        std::to_string(fs::last_write_time(e.path()).time_since_epoch().count()) +
+                                        ":" + b.str();
+  }
+  return out;
+}
+
+// The talker bag's metadata.yaml and .db3, and nothing else, copied into tmp/talker.
+std::string copy_talker(const TempDir& tmp) {
+  const std::string talker = ros2_bags() + "/talker";
+  EXPECT_TRUE(fs::is_directory(talker)) << talker << " missing (the shared ROS 2 bags)";
+  const std::string bag = tmp.path("talker");
+  fs::create_directories(bag);
+  for (const char* f : {"metadata.yaml", "talker.db3"}) fs::copy_file(talker + "/" + f, bag + "/" + f);
+  return bag;
+}
+
+// GIVEN the talker bag ROS 2 wrote in WAL mode, copied (metadata.yaml and .db3 only) into a
+// folder nobody may write WHEN an unprivileged user runs `vlrr bag info` on it (root ignores
+// permissions, so setpriv drops them) THEN it shows the bag's counts and exits 0, and no file
+// in the folder appeared or changed (no -shm, no -wal).
+TEST(BagProcess, GivenReadOnlyWalBagWhenInfoAsUnprivilegedUserThenReadsAndWritesNothing) {
+  TempDir tmp;
+  const std::string bag = copy_talker(tmp);
+  {
+    std::ifstream db(bag + "/talker.db3", std::ios::binary);
+    char header[20];
+    db.read(header, sizeof header);
+    ASSERT_EQ(header[18], 2) << "talker.db3 should be a WAL-mode database (write version 2)";
+  }
+  // The program too, so that an unprivileged user can run it wherever the build tree lives.
+  const std::string prog = tmp.path("vlrr");
+  fs::copy_file(testing::bin("vlrr"), prog);
+  fs::permissions(tmp.path(""), fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                                    fs::perms::others_read | fs::perms::others_exec);
+  fs::permissions(bag, fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read |
+                           fs::perms::group_exec | fs::perms::others_read | fs::perms::others_exec);
+  const auto before = snapshot(bag);
+  Process info({"/usr/bin/setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", prog, "bag", "info", bag,
+                "--json"},
+               test_env());
+  ASSERT_TRUE(info.wait(20.0));
+  EXPECT_EQ(info.exit_code(), 0) << info.err();
+  const auto j = nlohmann::json::parse(info.out(), nullptr, false);
+  ASSERT_FALSE(j.is_discarded()) << info.out() << info.err();
+  EXPECT_EQ(j["message_count"], 20);
+  EXPECT_EQ(snapshot(bag), before) << "reading the bag wrote beside it";
+  fs::permissions(bag, fs::perms::owner_all);
+}
+
+// GIVEN the talker bag in a folder root may write WHEN `vlrr bag info` reads it THEN it
+// leaves the folder as it was (opened immutable: no -shm or -wal is created).
+TEST(BagProcess, GivenWritableFolderWhenInfoThenNoShmOrWalLeft) {
+  TempDir tmp;
+  const std::string bag = copy_talker(tmp);
+  const auto before = snapshot(bag);
+  Process info({"vlrr", "bag", "info", bag}, test_env());
+  ASSERT_TRUE(info.wait(20.0));
+  EXPECT_EQ(info.exit_code(), 0) << info.err();
+  EXPECT_NE(info.out().find("Messages:"), std::string::npos) << info.out();
+  EXPECT_EQ(snapshot(bag), before);
+  EXPECT_FALSE(fs::exists(bag + "/talker.db3-shm"));
+  EXPECT_FALSE(fs::exists(bag + "/talker.db3-wal"));
 }
 
 // GIVEN an output directory that cannot be created, or one that exists THEN `vlrr bag

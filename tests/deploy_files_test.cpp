@@ -164,6 +164,11 @@ TEST(DeployFiles, DockerfileBuildsLikeTheReadme) {
   EXPECT_NE(f.find("-G Ninja"), std::string::npos);
   EXPECT_NE(slurp(src("README.md")).find("bash docker/install-deps.sh"), std::string::npos);
   EXPECT_TRUE(fs::exists(src("docker/install-deps.sh")));
+  // The image is the main job's build: no test option (tests/fresh_machine/run.sh --docker
+  // builds it with podman and flies scene 1 in it), and no host build tree copied in.
+  EXPECT_EQ(f.find("BUILD_TESTING"), std::string::npos);
+  EXPECT_EQ(f.find("VLRR_TESTS"), std::string::npos);
+  EXPECT_NE(slurp(src(".dockerignore")).find("build"), std::string::npos);
 }
 
 }  // namespace

@@ -6,4 +6,6 @@ vlrr_add_library(vlrr_bag
   DEPS SQLite::SQLite3 yaml-cpp Threads::Threads)
 
 vlrr_add_test(test_bag SOURCES bag_test.cpp DEPS vlrr_bag vlrr_core)
-target_compile_definitions(test_bag PRIVATE VLRR_ROS2_BAGS_DIR="${PROJECT_SOURCE_DIR}/../shared/interop/ros2-bags")
+if(VLRR_TESTS)
+  target_compile_definitions(test_bag PRIVATE VLRR_ROS2_BAGS_DIR="${PROJECT_SOURCE_DIR}/../shared/interop/ros2-bags")
+endif()

@@ -1,12 +1,50 @@
 #include "participants/bag/sqlite.hpp"
 
 #include <sqlite3.h>
+#include <sys/stat.h>
+
+#include <cctype>
 
 namespace vlrr::bag::sql {
 
+namespace {
+
+// A file: URI for `path` (RFC 3986: every byte but the unreserved ones and '/' escaped).
+std::string file_uri(const std::string& path, const std::string& query) {
+  static const char* hex = "0123456789ABCDEF";
+  std::string uri = "file:";
+  for (const unsigned char c : path) {
+    if (std::isalnum(c) || c == '/' || c == '-' || c == '.' || c == '_' || c == '~') {
+      uri += static_cast<char>(c);
+    } else {
+      uri += '%';
+      uri += hex[c >> 4];
+      uri += hex[c & 15];
+    }
+  }
+  return uri + "?" + query;
+}
+
+bool exists(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0;
+}
+
+}  // namespace
+
 Database::Database(const std::string& path, Mode mode) : path_(path) {
-  const int flags = mode == Mode::ReadOnly ? SQLITE_OPEN_READONLY : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
-  const int rc = sqlite3_open_v2(path.c_str(), &db_, flags | SQLITE_OPEN_NOMUTEX, nullptr);
+  int flags = mode == Mode::ReadOnly ? SQLITE_OPEN_READONLY : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
+  std::string name = path;
+  // Reading never writes beside the bag: a WAL-mode file (as ROS 2 writes them) opened
+  // plainly read-only still creates -shm (and fails in a read-only folder). With no -wal
+  // or -journal beside it, no writer is at work, so the file is opened immutable: no
+  // lock, no -shm, nothing written. A bag being recorded (or left by a writer that died)
+  // has its -wal: that one is read as SQLite reads a live database, to see its frames.
+  if (mode == Mode::ReadOnly && !exists(path + "-wal") && !exists(path + "-journal")) {
+    name = file_uri(path, "immutable=1");
+    flags |= SQLITE_OPEN_URI;
+  }
+  const int rc = sqlite3_open_v2(name.c_str(), &db_, flags | SQLITE_OPEN_NOMUTEX, nullptr);
   if (rc != SQLITE_OK) {
     const std::string msg = db_ ? sqlite3_errmsg(db_) : sqlite3_errstr(rc);
     sqlite3_close(db_);

@@ -19,7 +19,8 @@ namespace vlrr::bag::sql {
 class Database {
  public:
   enum class Mode { ReadOnly, Create };
-  // Opens `path` read-only, or read-write creating it when missing.
+  // Opens `path` read-only, or read-write creating it when missing. Read-only never
+  // writes a file beside it (no -shm, no -wal) unless a writer's -wal is already there.
   Database(const std::string& path, Mode mode);
   ~Database();
   Database(const Database&) = delete;

@@ -3,7 +3,7 @@
 #include "participants/common/memory.hpp"
 
 int main(int argc, char** argv) {
-  vlrr::Shutdown shutdown;  // first: blocks SIGINT/SIGTERM before any thread exists
+  vlrr::Shutdown shutdown;  // first: SIGINT/SIGTERM handled from here on, on any thread
   vlrr::keep_heap_mapped();  // photos and solves reuse mapped pages (memory.hpp)
   vlrr::init_logging("vlrr", "warn");
   CLI::App app("VLRR stack: vision-language informed NMPC for rapid UAV response, on Fast DDS", "vlrr");

@@ -156,6 +156,7 @@ int do_echo(TopicArgs& a, Shutdown& sd) {
       std::cout << "# " << bytes.size() << " bytes of " << spec.ros_type << " (type not in idl/)\n---" << std::endl;
     }
     ++printed;
+    if (!std::cout) return 0;  // stdout closed (e.g. piped into head): nothing more to print to
   }
   return 0;
 }

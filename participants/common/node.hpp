@@ -63,7 +63,7 @@ struct NodeContext {
 // Exit codes: 0 clean stop, 1 runtime failure, 2 bad flags or config.
 template <class Config, class Node>
 int run_participant(int argc, char** argv, const std::string& name, const std::string& description) {
-  Shutdown shutdown;  // first: blocks the signals before any thread exists
+  Shutdown shutdown;  // first: SIGINT/SIGTERM handled from here on, on any thread
   keep_heap_mapped();  // before the first large buffer (memory.hpp)
   CLI::App app(description, "vlrr-" + name);
   CommonOptions opts;

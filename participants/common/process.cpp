@@ -60,6 +60,11 @@ ChildProcess::ChildProcess(std::vector<std::string> argv, const std::string& out
     sigset_t none;
     sigemptyset(&none);
     sigprocmask(SIG_SETMASK, &none, nullptr);
+    // The parent ignores SIGPIPE (Shutdown); an ignored disposition survives exec, so the
+    // child gets the default back. Its own process group: a terminal's Ctrl-C reaches the
+    // parent alone, which then stops the child with exactly one SIGTERM.
+    ::signal(SIGPIPE, SIG_DFL);
+    setpgid(0, 0);
     const int o = open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     const int e = same ? o : open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (o >= 0) dup2(o, 1);

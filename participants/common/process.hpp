@@ -5,7 +5,8 @@
 // Invariants: a child never outlives its parent (PR_SET_PDEATHSIG: SIGTERM if the parent
 // dies, even by SIGKILL); the destructor kills a child still running and reaps it, so no
 // zombie and no orphan is left on any exit path. The child starts with an empty signal
-// mask (the parent blocks SIGINT/SIGTERM for its Shutdown).
+// mask, SIGPIPE at its default, and in a process group of its own (so a terminal's Ctrl-C
+// reaches only the parent, which stops its children itself).
 #pragma once
 
 #include <sys/types.h>

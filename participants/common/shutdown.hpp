@@ -1,6 +1,20 @@
-// Clean shutdown on SIGINT/SIGTERM. Construct one in main() before any thread starts:
-// it blocks both signals in every thread and waits for them on its own thread, so no
-// code runs in a signal handler. wait_for() returns when a signal came or stop() was called.
+// Clean shutdown on SIGINT/SIGTERM, whatever threads a library started.
+//
+// Construct one in main(). It installs a process-wide sigaction handler for SIGINT and
+// SIGTERM that only records the signal and writes one byte to a self-pipe; its own thread
+// reads the pipe and wakes wait_for(). So it does not matter which thread the kernel picks
+// for the signal: a thread a library started before main() (OpenBLAS's pthreads build
+// starts its workers when it loads) runs the same handler, and nothing but the handler's
+// two async-signal-safe calls runs in signal context.
+//
+// Decided here for every participant and the CLI:
+// - SIGPIPE is ignored: a write to a closed socket or pipe fails with EPIPE instead of
+//   killing the process (a program that writes to stdout checks the stream and stops).
+// - A second SIGINT/SIGTERM after the first asked for a clean stop ends the process at
+//   once (_exit with 128 + signal): the user's "really stop now" when a clean stop hangs.
+//   The launcher starts its children in their own process group, so one Ctrl-C on a
+//   terminal reaches the launcher only, and the children get exactly one SIGTERM from it.
+// Only one Shutdown may exist at a time (the handler and the pipe are process-wide).
 #pragma once
 
 #include <atomic>

@@ -29,18 +29,13 @@ if(BUILD_TESTING)
 
   # libFuzzer, one target per parser, seeded with valid packets from the encoders, run for a
   # bounded time; fails on any crash, leak, sanitizer report or timeout. Needs clang++.
-  find_program(VLRR_CLANGXX NAMES clang++ clang++-14)
-  if(VLRR_CLANGXX)
-    set(VLRR_MOCAP_FUZZ_SECONDS 12 CACHE STRING "Seconds each mocap parser fuzzer runs in ctest")
-    add_test(NAME mocap_fuzz
-      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/core/run_fuzz.sh
-              ${VLRR_CLANGXX} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/fuzz ${VLRR_MOCAP_FUZZ_SECONDS}
-              "$<TARGET_PROPERTY:Eigen3::Eigen,INTERFACE_INCLUDE_DIRECTORIES>")
-    # The timeout covers waiting for the machine-wide build lock as well as the 2 runs.
-    set_tests_properties(mocap_fuzz PROPERTIES TIMEOUT 1200 LABELS "mocap;fuzz")
-  else()
-    message(STATUS "clang++ not found: the mocap_fuzz test is not added")
-  endif()
+  set(VLRR_MOCAP_FUZZ_SECONDS 12 CACHE STRING "Seconds each mocap parser fuzzer runs in ctest")
+  add_test(NAME mocap_fuzz
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/core/run_fuzz.sh
+            ${VLRR_CLANGXX} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/fuzz ${VLRR_MOCAP_FUZZ_SECONDS}
+            "$<TARGET_PROPERTY:Eigen3::Eigen,INTERFACE_INCLUDE_DIRECTORIES>")
+  # The timeout covers waiting for the machine-wide build lock as well as the 2 runs.
+  set_tests_properties(mocap_fuzz PROPERTIES TIMEOUT 1200 LABELS "mocap;fuzz")
 endif()
 
 # The participant: socket + DDS around the core.

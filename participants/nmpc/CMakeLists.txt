@@ -24,11 +24,11 @@ vlrr_add_test(test_nmpc_flight
 
 vlrr_add_benchmark(nmpc SOURCES core/nmpc_bench.cpp DEPS vlrr_nmpc)
 
-# Development tool: fly a scene in lockstep with a preset plus YAML overrides, print JSON.
-add_executable(nmpc-fly core/fly_main.cpp)
-target_link_libraries(nmpc-fly PRIVATE vlrr_nmpc vlrr_warnings)
-if(TARGET bench-nmpc)
+if(VLRR_TESTS)
   target_compile_definitions(bench-nmpc PRIVATE VLRR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # Development tool: fly a scene in lockstep with a preset plus YAML overrides, print JSON.
+  add_executable(nmpc-fly core/fly_main.cpp)
+  target_link_libraries(nmpc-fly PRIVATE vlrr_nmpc vlrr_warnings)
 endif()
 
 # The participant.

@@ -1,8 +1,6 @@
 # Perception: sentence + top-down photo -> targets and obstacles in metres.
 # core/ is the DDS-free library (camera, renderer, detector, command, VLM/LLM clients, eval).
 
-find_package(CURL QUIET)  # optional: the HTTP transport of the LLM/VLM backends
-
 vlrr_add_library(vlrr_perception
   SOURCES
     core/camera.cpp
@@ -15,10 +13,8 @@ vlrr_add_library(vlrr_perception
     core/render.cpp
     core/vlm.cpp
   DEPS vlrr_core ${OpenCV_LIBS} nlohmann_json::nlohmann_json Eigen3::Eigen)
-if(CURL_FOUND)
-  target_compile_definitions(vlrr_perception PRIVATE VLRR_HAVE_CURL=1)
-  target_link_libraries(vlrr_perception PRIVATE CURL::libcurl)
-endif()
+target_compile_definitions(vlrr_perception PRIVATE VLRR_HAVE_CURL=1)  # the HTTP transport of the LLM/VLM clients
+target_link_libraries(vlrr_perception PRIVATE CURL::libcurl)
 
 vlrr_add_test(test_perception
   SOURCES

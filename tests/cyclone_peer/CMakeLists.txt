@@ -1,7 +1,6 @@
 # tests/cyclone_peer/: an independent DDS peer on Eclipse Cyclone DDS, built from the same
 # idl/ files by Cyclone's own idlc (C, no type information, case-sensitive) at build time.
-find_package(CycloneDDS REQUIRED)
-find_program(CYCLONE_IDLC idlc REQUIRED)
+# (CycloneDDS and idlc are found, REQUIRED, by the top-level CMakeLists.txt with the other test packages.)
 
 set(cyc_dir ${CMAKE_BINARY_DIR}/generated_cyclone)
 set(cyc_srcs)
