@@ -107,7 +107,7 @@ copy_apt_sources() {  # the host's Debian sources (only the enabled .sources/.li
   if [ "$any" = 1 ] && [ ! -f /etc/apt/sources.list ]; then rm -f "$r/etc/apt/sources.list"; fi
 }
 mirror="$(grep -hoE 'https?://[^ ]*debian\.org/debian/?' /etc/apt/sources.list /etc/apt/sources.list.d/*.sources \
-            /etc/apt/sources.list.d/*.list 2>/dev/null | grep -v security | head -1)"
+            /etc/apt/sources.list.d/*.list 2>/dev/null | grep -v security | head -1 || true)"
 mirror="${mirror:-http://deb.debian.org/debian}"
 command -v debootstrap >/dev/null || { say "installing debootstrap"; apt-get install -y -q debootstrap >/dev/null; }
 
