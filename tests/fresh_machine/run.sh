@@ -11,7 +11,7 @@
 #                 imported from a second minbase root), then fly the main job inside the
 #                 built image's root (podman mount + chroot: containers cannot start here)
 #   --user NAME   who runs the main-job command: a user with passwordless sudo, made in the
-#                 root (default: operator), or root. The test command always runs as root
+#                 root (default: labuser), or root. The test command always runs as root
 #                 (network namespaces and capture need it).
 #   --keep        leave the root (and its mounts undone) in DIR for a look afterwards
 #   --dir DIR     where the root is made (default: /var/tmp/vlrr-fresh/run-<pid>)
@@ -22,7 +22,7 @@
 # DIR/timings.txt. Needs root, debootstrap and the Debian mirror in the host's apt sources.
 set -euo pipefail
 
-main_only=0 docker=0 keep=0 user=operator dir=""
+main_only=0 docker=0 keep=0 user=labuser dir=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --main-only) main_only=1 ;;
