@@ -63,6 +63,7 @@ include(cmake/vlrr.cmake)
 set(VLRR_EXCLUDE "" CACHE STRING "Folders (models, or a participant name) to leave out of the build")
 
 add_subdirectory(idl)
+add_subdirectory(models/world)  # the world model: below models and the scene loader
 if(NOT "models" IN_LIST VLRR_EXCLUDE)
   add_subdirectory(models)
 endif()

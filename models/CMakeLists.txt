@@ -12,6 +12,7 @@ vlrr_add_library(vlrr_models
     plant.cpp
   DEPS
     vlrr_core
+    vlrr_world
     Eigen3::Eigen
     SUNDIALS::cvode_shared
     SUNDIALS::nvecserial_shared

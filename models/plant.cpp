@@ -77,7 +77,7 @@ Plant::Plant(const PlantParams& params, const VehicleParams& vehicle, std::uint6
 
 Plant::~Plant() = default;
 
-void Plant::set_obstacles(std::vector<Cylinder> obstacles) {
+void Plant::set_obstacles(std::vector<world::Obstacle> obstacles) {
   obstacles_ = std::move(obstacles);
   touching_.assign(obstacles_.size(), 0);
   min_clearance_m_ = std::min(min_clearance_m_, clearance_m(x_.segment<3>(kP)));
@@ -160,13 +160,7 @@ IntegrationStatus Plant::step(const Input& u_cmd_N, double dt_s) {
 }
 
 double Plant::clearance_m(const Eigen::Vector3d& p_W) const {
-  double best = std::numeric_limits<double>::infinity();
-  for (const Cylinder& c : obstacles_) {
-    const double horizontal = std::hypot(p_W.x() - c.x_m, p_W.y() - c.y_m) - (c.radius_m + vehicle_.radius_m);
-    const double gap = p_W.z() < c.height_m ? horizontal : std::max(horizontal, p_W.z() - c.height_m);
-    best = std::min(best, gap);
-  }
-  return best;
+  return world::clearance_m(obstacles_, p_W, vehicle_.radius_m);
 }
 
 bool Plant::in_collision() const {
@@ -178,9 +172,7 @@ void Plant::check_contacts() {
   min_clearance_m_ = std::min(min_clearance_m_, clearance_m(p));
   if (!params_.collisions_enabled) return;
   for (std::size_t i = 0; i < obstacles_.size(); ++i) {
-    const Cylinder& c = obstacles_[i];
-    const bool touching =
-        std::hypot(p.x() - c.x_m, p.y() - c.y_m) < c.radius_m + vehicle_.radius_m && p.z() < c.height_m;
+    const bool touching = world::in_contact(obstacles_[i], p, vehicle_.radius_m);
     if (touching && !touching_[i]) {
       CollisionEvent e;
       e.t_s = t_s_;

@@ -29,6 +29,7 @@
 #include "models/cvode.hpp"
 #include "models/params.hpp"
 #include "models/quadrotor.hpp"
+#include "models/world/world.hpp"
 
 namespace vlrr::models {
 
@@ -57,14 +58,6 @@ struct PlantParams {
   }
 };
 
-// A vertical cylinder standing on the floor (z from 0 to height_m), world frame.
-struct Cylinder {
-  double x_m = 0.0;
-  double y_m = 0.0;
-  double radius_m = 0.0;
-  double height_m = 0.0;
-};
-
 struct CollisionEvent {
   double t_s = 0.0;          // [s] plant time at the first step in contact
   int obstacle = -1;         // index into the obstacle list
@@ -79,7 +72,7 @@ class Plant {
   Plant(const Plant&) = delete;
   Plant& operator=(const Plant&) = delete;
 
-  void set_obstacles(std::vector<Cylinder> obstacles);  // also clears the contact flags
+  void set_obstacles(std::vector<world::Obstacle> obstacles);  // also clears the contact flags
   // Starts over at x0 (q normalised; z clamped to the floor if enabled) with motors at
   // m·g/4 (or at motor_forces_N); clears time, collisions and clearance; reseeds the noise.
   void reset(const State& x0);
@@ -117,7 +110,7 @@ class Plant {
   std::normal_distribution<double> noise_{0.0, 1.0};
   std::unique_ptr<System> system_;
   std::unique_ptr<CvodeSolver> solver_;
-  std::vector<Cylinder> obstacles_;
+  std::vector<world::Obstacle> obstacles_;
   std::vector<char> touching_;
   std::vector<CollisionEvent> events_;
   State x_ = hover_state();

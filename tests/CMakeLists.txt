@@ -8,6 +8,10 @@ target_include_directories(vlrr_dds_peer PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(vlrr_dds_peer PRIVATE vlrr_warnings vlrr_dds)
 set_target_properties(vlrr_dds_peer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
+# The layers: no include from a lower layer to a higher one, none across participants
+# (tests/layering_allowlist.txt lists today's exceptions, and only shrinks).
+vlrr_add_test(test_layering SOURCES layering_test.cpp DEPS vlrr_test_support)
+
 vlrr_add_test(test_dds_types SOURCES dds_types_test.cpp DEPS vlrr_dds vlrr_test_support)
 # In-process flights through the safety monitor with a loaded machine's faults injected.
 vlrr_add_test(test_fault_flight SOURCES fault_flight_test.cpp DEPS vlrr_safety vlrr_nmpc vlrr_test_support

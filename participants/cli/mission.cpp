@@ -19,6 +19,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "models/params.hpp"
+#include "models/world/world.hpp"
 #include "participants/cli/launch.hpp"
 #include "participants/common/clock.hpp"
 #include "participants/common/config.hpp"
@@ -27,6 +28,7 @@
 #include "participants/common/topics.hpp"
 #include "participants/perception/core/camera.hpp"
 #include "participants/perception/core/render.hpp"
+#include "participants/safety_monitor/core/params.hpp"
 #include "vlrr_msgs/msg/MissionRequestPubSubTypes.h"
 
 #ifndef VLRR_SOURCE_DIR
@@ -39,7 +41,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr double kKeepOutMargin = 0.05;  // [m] the safety monitor's default keep_out_margin_m
+const double kKeepOutMargin = safety::SafetyParams{}.keep_out_margin_m;  // [m] drawn in the plots
 
 using launch::fixed;
 
@@ -52,12 +54,7 @@ double median_of(std::vector<double> v) {
 }  // namespace
 
 double clearance_m(const Scene& scene, const Eigen::Vector3d& p, double vehicle_radius_m) {
-  double c = std::numeric_limits<double>::infinity();
-  for (const auto& o : scene.obstacles) {
-    const double gap = std::hypot(p.x() - o.x, p.y() - o.y) - o.radius_m - vehicle_radius_m;
-    c = std::min(c, p.z() < o.height_m ? gap : std::max(gap, p.z() - o.height_m));
-  }
-  return c;
+  return world::clearance_m(scene.world_obstacles(), p, vehicle_radius_m);
 }
 
 MissionResult run_mission(const MissionOptions& opt, Shutdown& shutdown) {

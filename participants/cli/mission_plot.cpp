@@ -118,7 +118,8 @@ std::vector<std::string> write_plots(const Scene& scene, const MissionResult& r,
     cv::rectangle(img, P(scene.arena.x[0], scene.arena.y[1]), P(scene.arena.x[1], scene.arena.y[0]), kBlack, 1);
     for (const auto& o : scene.obstacles) {
       cv::circle(img, P(o.x, o.y), static_cast<int>(o.radius_m * scale), cv::Scalar(80, 80, 220), cv::FILLED, cv::LINE_AA);
-      dashed_circle(img, P(o.x, o.y), static_cast<int>((o.radius_m + vehicle_radius_m + keep_out_margin_m) * scale),
+      dashed_circle(img, P(o.x, o.y),
+                    static_cast<int>(world::keep_out_radius_m(o.obstacle(), vehicle_radius_m, keep_out_margin_m) * scale),
                     cv::Scalar(60, 60, 200));
     }
     for (const auto& o : r.plan_obstacles)

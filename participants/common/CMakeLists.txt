@@ -1,7 +1,7 @@
 # vlrr_core: config, clock, logging, shutdown, topic registry, IDL schema; no DDS.
 vlrr_add_library(vlrr_core
   SOURCES config.cpp clock.cpp log.cpp shutdown.cpp topics.cpp idl_schema.cpp scene.cpp udp.cpp process.cpp memory.cpp
-  DEPS vlrr_idl_text yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json Eigen3::Eigen Threads::Threads)
+  DEPS vlrr_idl_text vlrr_world yaml-cpp spdlog::spdlog nlohmann_json::nlohmann_json Eigen3::Eigen Threads::Threads)
 
 # vlrr_dds: the participant runtime on Fast DDS (entities by profile, typed and raw types).
 vlrr_add_library(vlrr_dds

@@ -10,24 +10,16 @@
 #include <vector>
 
 #include "models/quadrotor.hpp"
+#include "models/world/world.hpp"
 #include "participants/common/config.hpp"
 
 namespace vlrr::control {
 
-// A vertical cylinder standing on the floor: the keep-out of a tripod stand.
-struct Obstacle {
-  double x_m = 0.0;        // [m] world
-  double y_m = 0.0;        // [m] world
-  double radius_m = 0.10;  // [m] radius to keep clear of (without the vehicle's radius)
-  double height_m = 1.8;   // [m] top above the floor
-};
-
 struct Mission {
   std::string request_id;
   std::vector<Eigen::Vector3d> targets_W;  // [m] world, z = flight altitude; in the plan's order
-  std::vector<Obstacle> obstacles;
-  Eigen::Vector3d arena_min_W{-2.5, -2.5, 0.0};  // [m] geofence
-  Eigen::Vector3d arena_max_W{2.5, 2.5, 3.0};
+  std::vector<world::Obstacle> obstacles;
+  world::ArenaBox arena;  // [m] geofence
 };
 
 struct SequencerParams {

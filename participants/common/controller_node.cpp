@@ -41,9 +41,7 @@ void ControllerNode::on_plan(const vlrr_msgs::msg::dds_::MissionPlan_& plan) {
     spdlog::warn("plan '{}' failed in perception: {}; holding", plan.request_id(), plan.error());
     return;
   }
-  const Eigen::Vector3d lo(params_.arena_min[0], params_.arena_min[1], params_.arena_min[2]);
-  const Eigen::Vector3d hi(params_.arena_max[0], params_.arena_max[1], params_.arena_max[2]);
-  Mission m = convert::to_mission(plan, lo, hi);
+  Mission m = convert::to_mission(plan, world::arena_box(params_.arena_min, params_.arena_max));
   spdlog::info("plan '{}': {} targets, {} obstacles", m.request_id, m.targets_W.size(), m.obstacles.size());
   std::lock_guard<std::mutex> l(mutex_);
   pending_mission_ = std::move(m);
@@ -87,8 +85,7 @@ void ControllerNode::loop() {
       Mission hold;
       hold.request_id = "";
       hold.targets_W.push_back(x->segment<3>(models::kP));
-      hold.arena_min_W = Eigen::Vector3d(params_.arena_min[0], params_.arena_min[1], params_.arena_min[2]);
-      hold.arena_max_W = Eigen::Vector3d(params_.arena_max[0], params_.arena_max[1], params_.arena_max[2]);
+      hold.arena = world::arena_box(params_.arena_min, params_.arena_max);
       controller_->set_mission(hold, *x);
       have_mission = true;
       spdlog::info("no plan yet: holding at ({:.2f}, {:.2f}, {:.2f})", (*x)[0], (*x)[1], (*x)[2]);

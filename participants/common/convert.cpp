@@ -98,16 +98,14 @@ models::Input from_motor_command(const vlrr_msgs::msg::dds_::MotorCommand_& m) {
   return u;
 }
 
-control::Mission to_mission(const vlrr_msgs::msg::dds_::MissionPlan_& plan, const Eigen::Vector3d& arena_min_W,
-                            const Eigen::Vector3d& arena_max_W) {
+control::Mission to_mission(const vlrr_msgs::msg::dds_::MissionPlan_& plan, const world::ArenaBox& arena) {
   control::Mission m;
   m.request_id = plan.request_id();
-  m.arena_min_W = arena_min_W;
-  m.arena_max_W = arena_max_W;
+  m.arena = arena;
   for (const auto& t : plan.targets())
     m.targets_W.emplace_back(t.position().x(), t.position().y(), plan.flight_altitude_m());
   for (const auto& o : plan.obstacles()) {
-    control::Obstacle ob;
+    world::Obstacle ob;
     ob.x_m = o.position().x();
     ob.y_m = o.position().y();
     ob.radius_m = o.radius_m();

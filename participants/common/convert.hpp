@@ -36,8 +36,7 @@ vlrr_msgs::msg::dds_::MotorCommand_ to_motor_command(const models::Input& u, int
 models::Input from_motor_command(const vlrr_msgs::msg::dds_::MotorCommand_& m);
 
 // The plan's targets (at the plan's flight altitude) and obstacles, for a controller.
-control::Mission to_mission(const vlrr_msgs::msg::dds_::MissionPlan_& plan, const Eigen::Vector3d& arena_min_W,
-                            const Eigen::Vector3d& arena_max_W);
+control::Mission to_mission(const vlrr_msgs::msg::dds_::MissionPlan_& plan, const world::ArenaBox& arena);
 nav_msgs::msg::dds_::Path_ to_path(const std::vector<control::PathPoint>& path, int64_t stamp_ns,
                                    int64_t t0_ns, double t0_s);
 

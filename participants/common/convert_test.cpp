@@ -51,7 +51,7 @@ TEST(Convert, GivenPlanThenMissionTargetsAtFlightAltitude) {
   o.radius_m(0.1);
   o.height_m(1.8);
   plan.obstacles().push_back(o);
-  const auto m = to_mission(plan, {-2, -2, 0}, {2, 2, 3});
+  const auto m = to_mission(plan, world::arena_box({-2, -2, 0}, {2, 2, 3}));
   ASSERT_EQ(m.targets_W.size(), 1u);
   EXPECT_DOUBLE_EQ(m.targets_W[0].z(), 1.2);
   ASSERT_EQ(m.obstacles.size(), 1u);

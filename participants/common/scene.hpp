@@ -8,6 +8,7 @@
 //          every object). Violations are a ConfigError naming file and key.
 #pragma once
 
+#include "models/world/world.hpp"
 #include "participants/common/config.hpp"
 
 #include <array>
@@ -31,6 +32,9 @@ struct SceneArena {
     v("x", x);
     v("y", y);
     v("z", z);
+  }
+  world::ArenaBox box() const {
+    return {Eigen::Vector3d(x[0], y[0], z[0]), Eigen::Vector3d(x[1], y[1], z[1])};
   }
 };
 
@@ -84,6 +88,7 @@ struct SceneObstacle {
     v("label", label);
   }
   void validate(const ConfigPath& at) const;
+  world::Obstacle obstacle() const { return {x, y, radius_m, height_m}; }
 };
 
 struct Scene {
@@ -111,6 +116,13 @@ struct Scene {
   }
   // Required keys and cross-field ranges; throws ConfigError naming the key.
   void validate(const ConfigPath& at) const;
+  // The true obstacles as the world model has them (the simulator's and the results' truth).
+  std::vector<world::Obstacle> world_obstacles() const {
+    std::vector<world::Obstacle> out;
+    out.reserve(obstacles.size());
+    for (const auto& o : obstacles) out.push_back(o.obstacle());
+    return out;
+  }
 };
 
 // Loads and validates a scene file; ConfigError names file and key on any problem.

@@ -2,6 +2,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "models/world/world.hpp"
 #include "participants/common/clock.hpp"
 #include "participants/common/convert.hpp"
 #include "participants/common/topics.hpp"
@@ -148,7 +149,8 @@ visualization_msgs::msg::dds_::MarkerArray_ make_markers(const vlrr_msgs::msg::d
   for (const auto& o : plan.obstacles()) {
     add("obstacles", mc::CYLINDER, o.position().x(), o.position().y(), o.height_m() / 2, 2 * o.radius_m(),
         2 * o.radius_m(), o.height_m(), 0.9f, 0.1f, 0.1f, 1.0f);
-    const double k = 2 * (o.radius_m() + config.vehicle_radius_m);
+    const world::Obstacle ob{o.position().x(), o.position().y(), o.radius_m(), o.height_m()};
+    const double k = 2 * world::keep_out_radius_m(ob, config.vehicle_radius_m, 0.0);
     add("keep_out", mc::CYLINDER, o.position().x(), o.position().y(), o.height_m() / 2, k, k, o.height_m(), 0.9f,
         0.1f, 0.1f, 0.25f);
   }

@@ -80,9 +80,7 @@ SafetyMonitorNode::SafetyMonitorNode(const NodeContext& ctx, const SafetyNodeCon
       topics::mission_plan(), [this](const vlrr_msgs::msg::dds_::MissionPlan_& m, const dds::SampleMeta&) {
         if (m.status() != vlrr_msgs::msg::MissionPlan_Constants::STATUS_OK) return;
         const auto& f = cfg_.safety;
-        const control::Mission mission = convert::to_mission(
-            m, Eigen::Vector3d(f.geofence_min_m[0], f.geofence_min_m[1], f.geofence_min_m[2]),
-            Eigen::Vector3d(f.geofence_max_m[0], f.geofence_max_m[1], f.geofence_max_m[2]));
+        const control::Mission mission = convert::to_mission(m, world::arena_box(f.geofence_min_m, f.geofence_max_m));
         spdlog::info("plan '{}': {} obstacles guarded", m.request_id(), mission.obstacles.size());
         std::lock_guard<std::mutex> l(mutex_);
         monitor_.set_mission(mission);

@@ -11,14 +11,14 @@ namespace vlrr::sim {
 namespace {
 struct World {
   Eigen::Vector3d start;
-  std::vector<models::Cylinder> obstacles;
+  std::vector<world::Obstacle> obstacles;
 };
 World world_of(const SimConfig& cfg) {
   World w{Eigen::Vector3d(cfg.start[0], cfg.start[1], cfg.start[2]), {}};
   if (cfg.scene.empty()) return w;
   const Scene s = load_scene(cfg.scene);
   w.start = Eigen::Vector3d(s.start[0], s.start[1], s.start[2]);
-  for (const auto& o : s.obstacles) w.obstacles.push_back({o.x, o.y, o.radius_m, o.height_m});
+  w.obstacles = s.world_obstacles();
   return w;
 }
 }  // namespace

@@ -13,7 +13,7 @@ std::vector<Waypoint> plan_route(const control::Mission& mission, const std::vec
   Eigen::Vector3d from = start_W;
   for (const auto& target : ordered_targets_W) {
     std::vector<Eigen::Vector3d> path =
-        vis.plan(from, target, circles, mission.arena_min_W, mission.arena_max_W, vehicle_radius_m + planner.arena_inset_m);
+        vis.plan(from, target, circles, mission.arena, vehicle_radius_m + planner.arena_inset_m);
     if (path.empty()) path = {from, target};  // no detour found: the operator's straight leg
     for (std::size_t i = 1; i < path.size(); ++i) route.push_back({path[i], i + 1 == path.size()});
     from = target;

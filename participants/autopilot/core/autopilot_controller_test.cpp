@@ -26,7 +26,7 @@ Flight fly_scene(const std::string& name, double t_max_s = 60.0) {
   const control::Mission mission = testing::mission_from_scene(load_scene(testing::scene_path(name)));
   const Scene scene = load_scene(testing::scene_path(name));
   models::Plant plant(models::PlantParams{}, kVp, 42);
-  plant.set_obstacles(control::obstacle_cylinders(mission));
+  plant.set_obstacles(mission.obstacles);
   plant.reset(models::hover_state(Eigen::Vector3d(scene.start[0], scene.start[1], scene.start[2])));
   AutopilotController ctl(AutopilotParams{}, kVp);
   ctl.set_mission(mission, plant.state());

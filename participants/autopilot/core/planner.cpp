@@ -7,25 +7,19 @@
 
 namespace vlrr::autopilot {
 
-std::vector<KeepOutCircle> keep_out_circles(const std::vector<control::Obstacle>& obstacles, double vehicle_radius_m,
+std::vector<KeepOutCircle> keep_out_circles(const std::vector<world::Obstacle>& obstacles, double vehicle_radius_m,
                                             double margin_m) {
   std::vector<KeepOutCircle> out;
   out.reserve(obstacles.size());
-  for (const auto& o : obstacles) out.push_back({Eigen::Vector2d(o.x_m, o.y_m), o.radius_m + vehicle_radius_m + margin_m});
+  for (const auto& o : obstacles)
+    out.push_back({Eigen::Vector2d(o.x_m, o.y_m), world::keep_out_radius_m(o, vehicle_radius_m, margin_m)});
   return out;
-}
-
-double segment_point_distance(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
-  const Eigen::Vector2d ab = b - a;
-  const double L2 = ab.squaredNorm();
-  const double t = L2 > 0 ? std::clamp((c - a).dot(ab) / L2, 0.0, 1.0) : 0.0;
-  return (a + t * ab - c).norm();
 }
 
 bool segment_clear(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const std::vector<KeepOutCircle>& circles,
                    double tol_m) {
   for (const auto& k : circles)
-    if (segment_point_distance(a, b, k.c_W) < k.r_m - tol_m) return false;
+    if (world::segment_point_distance_m(a, b, k.c_W) < k.r_m - tol_m) return false;
   return true;
 }
 
@@ -37,8 +31,9 @@ double path_length(const std::vector<Eigen::Vector3d>& path_W) {
 
 std::vector<Eigen::Vector3d> VisibilityPlanner::plan(const Eigen::Vector3d& start_W, const Eigen::Vector3d& goal_W,
                                                      const std::vector<KeepOutCircle>& circles_in,
-                                                     const Eigen::Vector3d& arena_min_W,
-                                                     const Eigen::Vector3d& arena_max_W, double inset_m) const {
+                                                     const world::ArenaBox& arena, double inset_m) const {
+  const Eigen::Vector3d& arena_min_W = arena.min_W;
+  const Eigen::Vector3d& arena_max_W = arena.max_W;
   const Eigen::Vector2d s = start_W.head<2>(), g = goal_W.head<2>();
   // An end point inside a circle: shrink that circle to just exclude it.
   std::vector<KeepOutCircle> circles = circles_in;

@@ -32,11 +32,9 @@ struct KeepOutCircle {
 };
 
 // Keep-out circles of a mission: obstacle radius + vehicle radius + margin.
-std::vector<KeepOutCircle> keep_out_circles(const std::vector<control::Obstacle>& obstacles, double vehicle_radius_m,
+std::vector<KeepOutCircle> keep_out_circles(const std::vector<world::Obstacle>& obstacles, double vehicle_radius_m,
                                             double margin_m);
 
-// Smallest distance [m] from point c to segment a-b.
-double segment_point_distance(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c);
 // True if segment a-b stays outside (or on) every circle, with tolerance tol_m.
 bool segment_clear(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const std::vector<KeepOutCircle>& circles,
                    double tol_m = 1e-9);
@@ -45,10 +43,10 @@ double path_length(const std::vector<Eigen::Vector3d>& path_W);
 class VisibilityPlanner {
  public:
   explicit VisibilityPlanner(PlannerParams p = {}) : p_(p) {}
-  // Arena box [m] (horizontal part used); detour points stay `inset_m` inside it.
+  // Arena box (horizontal part used); detour points stay `inset_m` inside it.
   std::vector<Eigen::Vector3d> plan(const Eigen::Vector3d& start_W, const Eigen::Vector3d& goal_W,
-                                    const std::vector<KeepOutCircle>& circles, const Eigen::Vector3d& arena_min_W,
-                                    const Eigen::Vector3d& arena_max_W, double inset_m) const;
+                                    const std::vector<KeepOutCircle>& circles, const world::ArenaBox& arena,
+                                    double inset_m) const;
   const PlannerParams& params() const { return p_; }
 
  private:

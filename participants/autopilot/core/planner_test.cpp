@@ -20,7 +20,7 @@ bool path_clear(const std::vector<Eigen::Vector3d>& path, const std::vector<Keep
 
 // Shortest length around one circle between two points outside it (tangents + arc).
 double geodesic_around(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const KeepOutCircle& k) {
-  if (segment_point_distance(a, b, k.c_W) >= k.r_m) return (b - a).norm();
+  if (world::segment_point_distance_m(a, b, k.c_W) >= k.r_m) return (b - a).norm();
   const double da = (a - k.c_W).norm(), db = (b - k.c_W).norm();
   const double ta = std::sqrt(da * da - k.r_m * k.r_m), tb = std::sqrt(db * db - k.r_m * k.r_m);
   const double ang = std::acos(std::clamp((a - k.c_W).dot(b - k.c_W) / (da * db), -1.0, 1.0));
@@ -29,14 +29,14 @@ double geodesic_around(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const
 }
 
 TEST(Planner, GivenNoObstacleWhenPlannedThenStraightLine) {
-  const auto path = VisibilityPlanner().plan({0, 0, 1}, {2, 1, 1}, {}, kMin, kMax, 0.0);
+  const auto path = VisibilityPlanner().plan({0, 0, 1}, {2, 1, 1}, {}, world::ArenaBox{kMin, kMax}, 0.0);
   ASSERT_EQ(path.size(), 2u);
   EXPECT_EQ(path.back(), Eigen::Vector3d(2, 1, 1));
 }
 
 TEST(Planner, GivenObstacleBesideTheLineWhenPlannedThenStraightLine) {
   const std::vector<KeepOutCircle> c{{Eigen::Vector2d(1, 1), 0.5}};
-  const auto path = VisibilityPlanner().plan({0, 0, 1}, {2, 0, 1}, c, kMin, kMax, 0.0);
+  const auto path = VisibilityPlanner().plan({0, 0, 1}, {2, 0, 1}, c, world::ArenaBox{kMin, kMax}, 0.0);
   EXPECT_EQ(path.size(), 2u);
 }
 
@@ -47,7 +47,7 @@ TEST(Planner, GivenBlockingCircleWhenPlannedThenDetourIsClearAndNearTheShortest)
   for (int sides : {8, 16, 32}) {
     PlannerParams p;
     p.polygon_sides = sides;
-    const auto path = VisibilityPlanner(p).plan({-2, 0, 1}, {2, 0, 1}, {k}, kMin, kMax, 0.0);
+    const auto path = VisibilityPlanner(p).plan({-2, 0, 1}, {2, 0, 1}, {k}, world::ArenaBox{kMin, kMax}, 0.0);
     ASSERT_GE(path.size(), 3u) << sides;
     EXPECT_TRUE(path_clear(path, {k}));
     const double L = path_length(path);
@@ -58,14 +58,14 @@ TEST(Planner, GivenBlockingCircleWhenPlannedThenDetourIsClearAndNearTheShortest)
 
 TEST(Planner, GivenCircleOffsetBelowTheLineWhenPlannedThenDetourGoesOverTheShorterSide) {
   const KeepOutCircle k{Eigen::Vector2d(0, -0.2), 0.5};
-  const auto path = VisibilityPlanner().plan({-2, 0, 1}, {2, 0, 1}, {k}, kMin, kMax, 0.0);
+  const auto path = VisibilityPlanner().plan({-2, 0, 1}, {2, 0, 1}, {k}, world::ArenaBox{kMin, kMax}, 0.0);
   ASSERT_GE(path.size(), 3u);
   for (std::size_t i = 1; i + 1 < path.size(); ++i) EXPECT_GT(path[i].y(), 0.0);
 }
 
 TEST(Planner, GivenGoalInsideAKeepOutWhenPlannedThenPathStillEndsAtTheGoal) {
   const KeepOutCircle k{Eigen::Vector2d(0, 0), 0.5};
-  const auto path = VisibilityPlanner().plan({-2, 0, 1}, {0.3, 0, 1}, {k}, kMin, kMax, 0.0);
+  const auto path = VisibilityPlanner().plan({-2, 0, 1}, {0.3, 0, 1}, {k}, world::ArenaBox{kMin, kMax}, 0.0);
   ASSERT_GE(path.size(), 2u);
   EXPECT_EQ(path.back(), Eigen::Vector3d(0.3, 0, 1));
 }
@@ -73,7 +73,7 @@ TEST(Planner, GivenGoalInsideAKeepOutWhenPlannedThenPathStillEndsAtTheGoal) {
 TEST(Planner, GivenArenaWallBesideTheObstacleWhenPlannedThenDetourStaysInside) {
   const KeepOutCircle k{Eigen::Vector2d(0, 1.9), 0.5};
   const Eigen::Vector3d lo(-2.5, -2.5, 0), hi(2.5, 2.5, 3);
-  const auto path = VisibilityPlanner().plan({-2, 2, 1}, {2, 2, 1}, {k}, lo, hi, 0.3);
+  const auto path = VisibilityPlanner().plan({-2, 2, 1}, {2, 2, 1}, {k}, world::ArenaBox{lo, hi}, 0.3);
   ASSERT_GE(path.size(), 3u);
   EXPECT_TRUE(path_clear(path, {k}));
   for (std::size_t i = 1; i + 1 < path.size(); ++i) EXPECT_LE(path[i].y(), 2.2 + 1e-9);
@@ -91,7 +91,7 @@ TEST(Planner, GivenRandomCirclesWhenPlannedThenEveryPathAvoidsEveryInflatedCircl
     for (const auto& ci : c)
       if ((a.head<2>() - ci.c_W).norm() < ci.r_m || (b.head<2>() - ci.c_W).norm() < ci.r_m) ends_free = false;
     if (!ends_free) continue;
-    const auto path = VisibilityPlanner().plan(a, b, c, Eigen::Vector3d(-2.5, -2.5, 0), Eigen::Vector3d(2.5, 2.5, 3), 0.0);
+    const auto path = VisibilityPlanner().plan(a, b, c, world::ArenaBox{}, 0.0);
     if (path.empty()) continue;  // walled in (circles overlapping the arena edge)
     ++planned;
     ASSERT_TRUE(path_clear(path, c)) << k;

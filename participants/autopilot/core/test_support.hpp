@@ -6,7 +6,6 @@
 
 #include "models/plant.hpp"
 #include "participants/common/control.hpp"
-#include "participants/common/obstacle_cylinders.hpp"
 #include "participants/common/scene.hpp"
 
 namespace vlrr::autopilot::testing {
@@ -15,9 +14,8 @@ inline control::Mission mission_from_scene(const Scene& s) {
   control::Mission m;
   m.request_id = s.name;
   for (const auto& t : s.targets) m.targets_W.emplace_back(t.x, t.y, s.flight_altitude_m);
-  for (const auto& o : s.obstacles) m.obstacles.push_back({o.x, o.y, o.radius_m, o.height_m});
-  m.arena_min_W = Eigen::Vector3d(s.arena.x[0], s.arena.y[0], s.arena.z[0]);
-  m.arena_max_W = Eigen::Vector3d(s.arena.x[1], s.arena.y[1], s.arena.z[1]);
+  m.obstacles = s.world_obstacles();
+  m.arena = s.arena.box();
   return m;
 }
 

@@ -28,8 +28,8 @@ void NmpcController::set_mission(const control::Mission& mission, const models::
   sequencer_.set_mission(mission.targets_W, hold_W_);
   OcpWorld world;
   world.obstacles = mission.obstacles;
-  world.arena_min_W = mission.arena_min_W;
-  world.arena_max_W = mission.arena_max_W;
+  world.arena.min_W = mission.arena.min_W;
+  world.arena.max_W = mission.arena.max_W;
   solver_->set_world(world);
   status_ = control::ControllerStatus{};
   status_.text = "mission set";

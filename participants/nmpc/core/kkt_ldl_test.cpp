@@ -152,7 +152,7 @@ TEST(KktLdl, GivenNmpcProblemWhenSolvedWithLdlAndWithMumpsThenSameOptimum) {
   NmpcParams p = nmpc_preset("paper");
   p.solver.max_cpu_time_s = p.solver.max_cpu_time_cold_s = 30.0;
   OcpWorld world;
-  world.obstacles.push_back(control::Obstacle{0.60, 0.03, 0.10, 1.8});  // beside the straight line
+  world.obstacles.push_back(world::Obstacle{0.60, 0.03, 0.10, 1.8});  // beside the straight line
   const models::VehicleParams vehicle;
   const models::State x0 = models::hover_state(Eigen::Vector3d(0.0, 0.0, 1.0));
   const Reference ref = Reference::hover_at(Eigen::Vector3d(1.3, 0.0, 1.0), p.ocp.N);

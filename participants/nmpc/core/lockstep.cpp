@@ -14,16 +14,8 @@ control::Mission mission_from_scene(const Scene& scene) {
   control::Mission m;
   m.request_id = scene.name;
   for (const auto& t : scene.targets) m.targets_W.emplace_back(t.x, t.y, scene.flight_altitude_m);
-  for (const auto& o : scene.obstacles) {
-    control::Obstacle ob;
-    ob.x_m = o.x;
-    ob.y_m = o.y;
-    ob.radius_m = o.radius_m;
-    ob.height_m = o.height_m;
-    m.obstacles.push_back(ob);
-  }
-  m.arena_min_W = Eigen::Vector3d(scene.arena.x[0], scene.arena.y[0], scene.arena.z[0]);
-  m.arena_max_W = Eigen::Vector3d(scene.arena.x[1], scene.arena.y[1], scene.arena.z[1]);
+  m.obstacles = scene.world_obstacles();
+  m.arena = scene.arena.box();
   return m;
 }
 
@@ -42,7 +34,7 @@ LockstepResult fly_lockstep(control::Controller& controller, const control::Miss
                             const models::State& x0, const models::VehicleParams& vehicle,
                             const LockstepOptions& options) {
   models::Plant plant(options.plant, vehicle, options.seed);
-  plant.set_obstacles(control::obstacle_cylinders(mission));
+  plant.set_obstacles(mission.obstacles);
   plant.reset(x0);
   controller.set_mission(mission, plant.state());
   LockstepResult res;
@@ -68,10 +60,10 @@ LockstepResult fly_lockstep(control::Controller& controller, const control::Miss
       res.reached_at_s.push_back(t);
       ++reached;
     }
-    for (const auto& o : mission.obstacles) {
-      const double d = std::hypot(x[0] - o.x_m, x[1] - o.y_m);
-      if (x[2] < o.height_m) res.max_keep_out_violation_m = std::max(res.max_keep_out_violation_m, o.radius_m + vehicle.radius_m - d);
-    }
+    const Eigen::Vector3d p = x.segment<3>(models::kP);
+    for (const auto& o : mission.obstacles)  // below the top: how far inside the keep-out (no margin)
+      if (p.z() < o.height_m)
+        res.max_keep_out_violation_m = std::max(res.max_keep_out_violation_m, -world::clearance_m(o, p, vehicle.radius_m));
     if (controller.sequencer().complete() && done_at < 0) done_at = t;
     if (done_at >= 0 && t - done_at >= options.hold_after_s) break;
     if (!plant.step(u, period)) ++res.plant_failures;

@@ -16,7 +16,6 @@
 
 #include "models/plant.hpp"
 #include "participants/common/control.hpp"
-#include "participants/common/obstacle_cylinders.hpp"
 #include "participants/common/scene.hpp"
 
 namespace vlrr::nmpc {

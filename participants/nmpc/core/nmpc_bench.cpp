@@ -40,7 +40,7 @@ Replay make_replay(const std::string& preset, const std::string& overrides_yaml)
   models::VehicleParams vehicle;
   r.ctl = std::make_unique<NmpcController>(r.params, vehicle);
   models::Plant plant(models::PlantParams{}, vehicle, 1);
-  plant.set_obstacles(control::obstacle_cylinders(mission));
+  plant.set_obstacles(mission.obstacles);
   plant.reset(start_state(scene));
   r.ctl->set_mission(mission, plant.state());
   for (int i = 0; i < 300; ++i) {

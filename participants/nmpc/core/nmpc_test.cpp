@@ -443,7 +443,7 @@ TEST_P(PresetSolve, GivenTargetBehindObstacleWhenSolvedThenPlanStaysOutOfKeepOut
     SCOPED_TRACE(penalty ? "with penalty" : "keep-out constraint only");
     OcpWorld world;
     // On the straight line from the start to the target, slightly off it (no tie to break).
-    const control::Obstacle ob{0.60, 0.03, 0.10, 1.8};
+    const world::Obstacle ob{0.60, 0.03, 0.10, 1.8};
     world.obstacles.push_back(ob);
     NmpcParams p = uncapped(nmpc_preset(GetParam()));
     if (!penalty) p.ocp.obstacle_gain = 0.0;

@@ -134,16 +134,16 @@ void OcpNlp::configure(const OcpWorld& world) {
 
   obstacles_.clear();
   for (const auto& o : world.obstacles) {
-    const double r = o.radius_m + vp_.radius_m + ocp_.keep_out_margin_m;
+    const double r = world::keep_out_radius_m(o, vp_.radius_m, ocp_.keep_out_margin_m);
     obstacles_.push_back({o.x_m, o.y_m, r * r});
   }
   const double shrink = vp_.radius_m + ocp_.arena_margin_m;
-  p_lo_ = world.arena_min_W + Eigen::Vector3d(shrink, shrink, 0.0);
-  p_hi_ = world.arena_max_W - Eigen::Vector3d(shrink, shrink, shrink);
-  p_lo_.z() = std::max(world.arena_min_W.z(), ocp_.min_altitude_m);
-  floor_z_ = world.arena_min_W.z();
+  p_lo_ = world.arena.min_W + Eigen::Vector3d(shrink, shrink, 0.0);
+  p_hi_ = world.arena.max_W - Eigen::Vector3d(shrink, shrink, shrink);
+  p_lo_.z() = std::max(world.arena.min_W.z(), ocp_.min_altitude_m);
+  floor_z_ = world.arena.min_W.z();
   for (int i = 0; i < 3; ++i)
-    if (p_lo_[i] > p_hi_[i]) p_lo_[i] = p_hi_[i] = 0.5 * (world.arena_min_W[i] + world.arena_max_W[i]);
+    if (p_lo_[i] > p_hi_[i]) p_lo_[i] = p_hi_[i] = 0.5 * (world.arena.min_W[i] + world.arena.max_W[i]);
 
   n_ = kStage * N_ + kNx;
   row_dyn0_ = equality_x0_ ? kNx : 0;

@@ -71,9 +71,8 @@ struct SolveResult {
 // The world the OCP sees: obstacles and arena (changing the obstacle count changes the
 // NLP's structure).
 struct OcpWorld {
-  std::vector<control::Obstacle> obstacles;
-  Eigen::Vector3d arena_min_W{-2.5, -2.5, 0.0};
-  Eigen::Vector3d arena_max_W{2.5, 2.5, 3.0};
+  std::vector<world::Obstacle> obstacles;
+  world::ArenaBox arena;
 };
 
 class OcpNlp;  // the Ipopt TNLP (ocp.cpp)

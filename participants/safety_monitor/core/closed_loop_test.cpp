@@ -60,7 +60,7 @@ struct Loop {
   double max_z = -1e9;
 
   Loop(const control::Mission& mission, const models::State& x0, control::Controller* c) : controller(c) {
-    plant.set_obstacles(control::obstacle_cylinders(mission));
+    plant.set_obstacles(mission.obstacles);
     plant.reset(x0);
     monitor.set_mission(mission);
     controller->set_mission(mission, x0);

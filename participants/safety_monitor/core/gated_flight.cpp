@@ -1,7 +1,6 @@
 #include "participants/safety_monitor/core/gated_flight.hpp"
 
 #include "participants/common/latency_compensation.hpp"
-#include "participants/common/obstacle_cylinders.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -83,7 +82,7 @@ GatedResult fly_gated(control::Controller& controller, const control::Mission& m
   Stalls mon_stalls(f.monitor_stalls_hz, f.stall_min_s, f.stall_max_s, rng);
 
   models::Plant plant(o.plant, vp, o.plant_seed);
-  plant.set_obstacles(control::obstacle_cylinders(mission));
+  plant.set_obstacles(mission.obstacles);
   plant.reset(x0);
   SafetyMonitor monitor(sp, vp);
   monitor.set_mission(mission);

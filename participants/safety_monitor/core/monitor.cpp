@@ -28,7 +28,7 @@ SafetyMonitor::SafetyMonitor(const SafetyParams& p, const models::VehicleParams&
   u_applied_ = models::Input::Constant(vp.motor_force_min_N);
 }
 
-void SafetyMonitor::set_obstacles(std::vector<control::Obstacle> obstacles) { rules_.set_obstacles(std::move(obstacles)); }
+void SafetyMonitor::set_obstacles(std::vector<world::Obstacle> obstacles) { rules_.set_obstacles(std::move(obstacles)); }
 
 void SafetyMonitor::on_odometry(const Odometry& odom) {
   if (odom_ && std::isfinite(odom_->stamp_s) && odom.stamp_s < odom_->stamp_s) return;  // out of order

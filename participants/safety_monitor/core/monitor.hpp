@@ -77,7 +77,7 @@ class SafetyMonitor {
   SafetyMonitor(const SafetyMonitor&) = delete;
   SafetyMonitor& operator=(const SafetyMonitor&) = delete;
 
-  void set_obstacles(std::vector<control::Obstacle> obstacles);
+  void set_obstacles(std::vector<world::Obstacle> obstacles);
   void set_mission(const control::Mission& mission) { set_obstacles(mission.obstacles); }
   // Older stamps than the latest are ignored (out of order).
   void on_odometry(const Odometry& odom);

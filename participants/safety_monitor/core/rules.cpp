@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "models/propagate.hpp"
-#include "participants/autopilot/core/planner.hpp"
+#include "models/world/world.hpp"
 
 namespace vlrr::safety {
 
@@ -33,25 +33,15 @@ bool state_valid(const models::State& x) {
 Rules::Rules(const SafetyParams& p, const models::VehicleParams& vp) : p_(p), vp_(vp) {}
 
 double Rules::clearance_m(const Eigen::Vector3d& p) const {
-  double c = std::numeric_limits<double>::infinity();
-  for (const auto& o : obstacles_) {
-    double gap = std::hypot(p.x() - o.x_m, p.y() - o.y_m) - o.radius_m - vp_.radius_m;
-    if (p.z() > o.height_m) gap = std::max(gap, p.z() - o.height_m);
-    c = std::min(c, gap);
-  }
-  return c;
+  return world::clearance_m(obstacles_, p, vp_.radius_m);
 }
 
 bool Rules::in_keep_out(const Eigen::Vector3d& p) const { return clearance_m(p) < p_.keep_out_margin_m; }
 
 bool Rules::segment_in_keep_out(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
-  const double m = p_.keep_out_margin_m;
-  for (const auto& o : obstacles_) {
-    if (std::min(a.z(), b.z()) >= o.height_m + m) continue;  // wholly above the top (+ margin)
-    const double d = autopilot::segment_point_distance(a.head<2>(), b.head<2>(), Eigen::Vector2d(o.x_m, o.y_m));
-    if (d < o.radius_m + vp_.radius_m + m) return true;
-  }
-  return false;
+  return std::any_of(obstacles_.begin(), obstacles_.end(), [&](const world::Obstacle& o) {
+    return world::segment_in_keep_out(o, a, b, vp_.radius_m, p_.keep_out_margin_m);
+  });
 }
 
 autopilot::Pilot::HoldPointFn Rules::hold_point_fn() const {
@@ -184,7 +174,7 @@ Eigen::Vector3d Rules::safe_point(const Eigen::Vector3d& p_in) const {
     for (const auto& o : obstacles_) {
       if (p.z() >= o.height_m + m) continue;
       const Eigen::Vector2d c(o.x_m, o.y_m);
-      const double R = o.radius_m + vp_.radius_m + m;
+      const double R = world::keep_out_radius_m(o, vp_.radius_m, m);
       Eigen::Vector2d d = p.head<2>() - c;
       const double n = d.norm();
       if (n >= R) continue;

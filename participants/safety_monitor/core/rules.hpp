@@ -72,8 +72,8 @@ struct Decision {
 class Rules {
  public:
   Rules(const SafetyParams& p, const models::VehicleParams& vp);
-  void set_obstacles(std::vector<control::Obstacle> obstacles) { obstacles_ = std::move(obstacles); }
-  const std::vector<control::Obstacle>& obstacles() const { return obstacles_; }
+  void set_obstacles(std::vector<world::Obstacle> obstacles) { obstacles_ = std::move(obstacles); }
+  const std::vector<world::Obstacle>& obstacles() const { return obstacles_; }
 
   double clearance_m(const Eigen::Vector3d& p_W) const;
   // True if p_W is inside a keep-out (clearance < margin).
@@ -112,7 +112,7 @@ class Rules {
  private:
   SafetyParams p_;
   models::VehicleParams vp_;
-  std::vector<control::Obstacle> obstacles_;
+  std::vector<world::Obstacle> obstacles_;
 };
 
 // State finite, quaternion norm within 10% of 1.

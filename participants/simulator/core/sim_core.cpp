@@ -7,7 +7,7 @@
 
 namespace vlrr::sim {
 
-SimCore::SimCore(const SimConfig& config, const Eigen::Vector3d& start_W, std::vector<models::Cylinder> obstacles)
+SimCore::SimCore(const SimConfig& config, const Eigen::Vector3d& start_W, std::vector<world::Obstacle> obstacles)
     : cfg_(config),
       plant_(config.plant, config.vehicle, config.seed),
       start_(models::hover_state(start_W)),

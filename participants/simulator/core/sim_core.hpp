@@ -74,7 +74,7 @@ struct SimConfig {
 class SimCore {
  public:
   // start: the hovering start position; obstacles: for collision detection.
-  SimCore(const SimConfig& config, const Eigen::Vector3d& start_W, std::vector<models::Cylinder> obstacles);
+  SimCore(const SimConfig& config, const Eigen::Vector3d& start_W, std::vector<world::Obstacle> obstacles);
 
   // The latest approved command at time t_s (ignored when non-finite: the old one holds).
   void command(const models::Input& u_N, double t_s);
