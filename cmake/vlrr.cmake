@@ -26,6 +26,9 @@ function(vlrr_add_participant name)
   cmake_parse_arguments(A "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(vlrr-${name} ${A_SOURCES})
   _vlrr_common(vlrr-${name})
+  # main.cpp and node.cpp in one translation unit: the Fast DDS, CLI11 and generated-type
+  # headers are parsed once per participant instead of twice (time to first flight).
+  set_target_properties(vlrr-${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
   target_link_libraries(vlrr-${name} PRIVATE ${A_DEPS})
 endfunction()
 

@@ -66,7 +66,9 @@ add_custom_command(
   VERBATIM)
 
 add_library(vlrr_types STATIC ${gen_srcs})
-set_target_properties(vlrr_types PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# Generated sources compiled 20 to a translation unit: the Fast DDS headers once per batch,
+# not once per file (78 files; time to first flight).
+set_target_properties(vlrr_types PROPERTIES POSITION_INDEPENDENT_CODE ON UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 20)
 target_include_directories(vlrr_types PUBLIC ${gen_dir})
 target_link_libraries(vlrr_types PUBLIC fastrtps fastcdr)
 # Generated code is not ours to lint.

@@ -11,3 +11,5 @@ target_link_libraries(vlrr PRIVATE vlrr_keystore)
 # launch pieces shared by mission run, deploy run and mission submit; deployment files
 target_sources(vlrr PRIVATE launch.cpp deployment.cpp deploy_cmd.cpp submit_cmd.cpp)
 target_link_libraries(vlrr PRIVATE tinyxml2::tinyxml2)
+# Six sources to a translation unit (the heavy DDS and CLI11 headers parsed 3 times, not 17).
+set_target_properties(vlrr PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 6)
