@@ -68,7 +68,7 @@ say "test command: $test_cmd"
 
 # --- mounts, undone on every exit path ---
 mounted=()
-podman_mnt=""
+podman_mnt="" ctr=""
 undo() {
   set +e
   # Whatever still runs inside the roots (a participant, a discovery server) is ended first.
@@ -80,7 +80,7 @@ undo() {
   for ((i = ${#mounted[@]} - 1; i >= 0; i--)); do
     umount "${mounted[$i]}" 2>/dev/null || umount -l "${mounted[$i]}" 2>/dev/null
   done
-  if [ -n "$podman_mnt" ]; then podman umount --all >/dev/null 2>&1; fi
+  if [ -n "$podman_mnt" ]; then podman umount --all >/dev/null 2>&1; podman rm -f "$ctr" >/dev/null 2>&1; fi
   if [ "$keep" = 0 ]; then rm -rf --one-file-system "$dir/root" "$dir/base"; fi
 }
 trap undo EXIT
@@ -203,5 +203,4 @@ if [ "$docker" = 1 ]; then
   say "docker: the image flies the main job"
 fi
 
-say "PASSED"
-cat "$timings"
+say "PASSED (timings in $timings)"
