@@ -109,7 +109,12 @@ copy_apt_sources() {  # the host's Debian sources (only the enabled .sources/.li
 mirror="$(grep -hoE 'https?://[^ ]*debian\.org/debian/?' /etc/apt/sources.list /etc/apt/sources.list.d/*.sources \
             /etc/apt/sources.list.d/*.list 2>/dev/null | grep -v security | head -1 || true)"
 mirror="${mirror:-http://deb.debian.org/debian}"
-command -v debootstrap >/dev/null || { say "installing debootstrap"; apt-get install -y -q debootstrap >/dev/null; }
+host_install() {  # $1: a Debian package the rehearsal itself needs on the host
+  if [ -z "$(find /var/lib/apt/lists -maxdepth 1 -name '*Packages*' 2>/dev/null | head -1)" ]; then apt-get update -q >/dev/null; fi
+  say "installing $1 on the host"
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -q "$1" >/dev/null
+}
+command -v debootstrap >/dev/null || host_install debootstrap
 
 t0=$(stamp)
 say "debootstrap --variant=minbase bookworm from $mirror into $root"
@@ -180,7 +185,7 @@ if [ "$main_only" = 0 ]; then
 fi
 
 if [ "$docker" = 1 ]; then
-  command -v podman >/dev/null || { say "installing podman"; apt-get install -y -q podman >/dev/null; }
+  command -v podman >/dev/null || host_install podman
   t=$(stamp)
   debootstrap --variant=minbase bookworm "$dir/base" "$mirror" > "$dir/debootstrap-base.log" 2>&1
   copy_apt_sources "$dir/base"
