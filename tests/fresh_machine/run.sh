@@ -21,6 +21,8 @@
 # took (the command split at its '&&': install, configure, build, run), and writes them to
 # DIR/timings.txt. Needs root, debootstrap and the Debian mirror in the host's apt sources.
 set -euo pipefail
+# debootstrap, chroot and useradd live in sbin; a CI environment may not have it in PATH.
+export PATH="/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin:${PATH:-}"
 
 main_only=0 docker=0 keep=0 user=labuser dir=""
 while [ $# -gt 0 ]; do
