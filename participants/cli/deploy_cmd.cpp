@@ -24,6 +24,7 @@
 #include <nlohmann/json.hpp>
 
 #include "models/params.hpp"
+#include "models/world/world.hpp"
 #include "participants/cli/commands.hpp"
 #include "participants/cli/deployment.hpp"
 #include "participants/cli/launch.hpp"
@@ -61,7 +62,9 @@ std::string on_path(const std::string& program) {
 // The drone-side record of the flight, from the recorder's Bus.
 class FlightRecord {
  public:
-  FlightRecord(const Scene* scene, std::string path) : scene_(scene), path_(std::move(path)) {}
+  FlightRecord(const Scene* scene, std::string path)
+      : have_scene_(scene != nullptr), truth_(scene ? scene->world_obstacles() : std::vector<world::Obstacle>{}),
+        path_(std::move(path)) {}
 
   void update(launch::Bus& bus) {
     std::vector<std::pair<double, mission::Sample>> samples;
@@ -90,8 +93,8 @@ class FlightRecord {
           drift_ = std::max(drift_, (s.p_W - first_).norm());
           ++hold_samples_;
         }
-        if (scene_) {
-          const double c = mission::clearance_m(*scene_, s.p_W, models::VehicleParams{}.radius_m);
+        if (have_scene_) {
+          const double c = world::clearance_m(truth_, s.p_W, vehicle_radius_m_);
           min_clearance_ = std::min(min_clearance_, c);
           if (c < 0 && !inside_) ++collisions_;
           inside_ = c < 0;
@@ -109,7 +112,9 @@ class FlightRecord {
   }
 
  private:
-  const Scene* scene_;
+  bool have_scene_;
+  std::vector<world::Obstacle> truth_;  // the scene's true obstacles: clearance and collisions
+  double vehicle_radius_m_ = models::VehicleParams{}.radius_m;
   std::string path_;
   long samples_ = 0, hold_samples_ = 0;
   int collisions_ = 0;

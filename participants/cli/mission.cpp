@@ -53,10 +53,6 @@ double median_of(std::vector<double> v) {
 
 }  // namespace
 
-double clearance_m(const Scene& scene, const Eigen::Vector3d& p, double vehicle_radius_m) {
-  return world::clearance_m(scene.world_obstacles(), p, vehicle_radius_m);
-}
-
 MissionResult run_mission(const MissionOptions& opt, Shutdown& shutdown) {
   if (opt.controller != "nmpc" && opt.controller != "autopilot")
     throw ConfigError("--controller: expected nmpc or autopilot, got '" + opt.controller + "'");
@@ -261,9 +257,10 @@ MissionResult run_mission(const MissionOptions& opt, Shutdown& shutdown) {
     }
   }
   r.min_clearance_m = std::numeric_limits<double>::infinity();
+  const std::vector<world::Obstacle> truth = scene.world_obstacles();  // the result's clearance is to these
   bool inside = false;
   for (const auto& s : r.trajectory) {
-    const double c = clearance_m(scene, s.p_W, vehicle.radius_m);
+    const double c = world::clearance_m(truth, s.p_W, vehicle.radius_m);
     r.min_clearance_m = std::min(r.min_clearance_m, c);
     if (c < 0 && !inside) ++r.collisions;
     inside = c < 0;
@@ -305,7 +302,7 @@ MissionResult run_mission(const MissionOptions& opt, Shutdown& shutdown) {
     f << "t_s,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,clearance_m\n";
     for (const auto& s : r.trajectory)
       f << s.t_s << "," << s.p_W.x() << "," << s.p_W.y() << "," << s.p_W.z() << "," << s.v_W.x() << "," << s.v_W.y()
-        << "," << s.v_W.z() << "," << clearance_m(scene, s.p_W, vehicle.radius_m) << "\n";
+        << "," << s.v_W.z() << "," << world::clearance_m(truth, s.p_W, vehicle.radius_m) << "\n";
     if (f) r.files.push_back(csv);
   }
   const std::string res_path = (fs::path(opt.out_dir) / "result.json").string();

@@ -93,8 +93,6 @@ MissionResult run_mission(const MissionOptions& options, Shutdown& shutdown);
 nlohmann::json to_json(const MissionResult& r);
 std::string result_table(const MissionResult& r);
 
-// Clearance of p_W to the scene's true obstacles as the result defines it; +inf without.
-double clearance_m(const Scene& scene, const Eigen::Vector3d& p_W, double vehicle_radius_m);
 
 // The plots of --out: top-down trajectory and the time plot (PNG). Returns the files.
 std::vector<std::string> write_plots(const Scene& scene, const MissionResult& r, double vehicle_radius_m,

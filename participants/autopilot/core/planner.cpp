@@ -32,8 +32,6 @@ double path_length(const std::vector<Eigen::Vector3d>& path_W) {
 std::vector<Eigen::Vector3d> VisibilityPlanner::plan(const Eigen::Vector3d& start_W, const Eigen::Vector3d& goal_W,
                                                      const std::vector<KeepOutCircle>& circles_in,
                                                      const world::ArenaBox& arena, double inset_m) const {
-  const Eigen::Vector3d& arena_min_W = arena.min_W;
-  const Eigen::Vector3d& arena_max_W = arena.max_W;
   const Eigen::Vector2d s = start_W.head<2>(), g = goal_W.head<2>();
   // An end point inside a circle: shrink that circle to just exclude it.
   std::vector<KeepOutCircle> circles = circles_in;
@@ -50,8 +48,8 @@ std::vector<Eigen::Vector3d> VisibilityPlanner::plan(const Eigen::Vector3d& star
     for (int i = 0; i < n; ++i) {
       const double th = 2.0 * M_PI * i / n;
       const Eigen::Vector2d v = k.c_W + R * Eigen::Vector2d(std::cos(th), std::sin(th));
-      if (v.x() < arena_min_W.x() + inset_m || v.x() > arena_max_W.x() - inset_m || v.y() < arena_min_W.y() + inset_m ||
-          v.y() > arena_max_W.y() - inset_m)
+      if (v.x() < arena.min_W.x() + inset_m || v.x() > arena.max_W.x() - inset_m ||
+          v.y() < arena.min_W.y() + inset_m || v.y() > arena.max_W.y() - inset_m)
         continue;
       bool inside = false;
       for (const auto& o : circles)
