@@ -1,6 +1,9 @@
 # One folder per process; common/ is the runtime they all share.
 add_subdirectory(common)
 add_subdirectory(security)  # DDS-Security keystores (vlrr_dds applies them)
+if(NOT "models" IN_LIST VLRR_EXCLUDE)
+  add_subdirectory(lib)  # libraries shared by participants and the CLI (planner)
+endif()
 foreach(dir autopilot perception mocap_ingest nmpc safety_monitor simulator viz bag cli)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt AND NOT dir IN_LIST VLRR_EXCLUDE)
     add_subdirectory(${dir})

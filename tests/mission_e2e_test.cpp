@@ -126,7 +126,48 @@ TEST(MissionEndToEnd, GivenSceneOneWhenNmpcFliesThenEveryTargetReachedSafely) {
   EXPECT_TRUE(row.value("completed", false));
   const double lock = row.value("flight_s", 0.0), dds = j.value("flight_s", 0.0);
   EXPECT_NEAR(dds / lock, 1.0, 0.25) << "DDS " << dds << " s vs lockstep " << lock << " s";
+  // The bench's physical-limit column: the planner's limit of scene 1 and the ratio to it.
+  EXPECT_NEAR(row.value("limit_s", 0.0), 1.68, 0.05 * 1.68);
+  EXPECT_NEAR(row.value("ratio_to_limit", 0.0), lock / row.value("limit_s", 1.0), 1e-9);
   std::printf("[mission] scene1 nmpc paper: DDS %.2f s, lockstep %.2f s\n", dds, lock);
+}
+
+// GIVEN scene files WHEN `vlrr plan` plans them THEN the limit, the JSON keys, and clear
+// errors for a mission that cannot be flown (exit 1) and for a bad scene file (exit 2).
+TEST(PlanCommand, GivenScenesWhenPlannedThenLimitJsonAndClearErrors) {
+  Process limit({"vlrr", "plan", "--scene", testing::source_dir() + "/scenes/scene2.yaml", "--limit", "--json"});
+  ASSERT_TRUE(limit.wait(120.0));
+  ASSERT_EQ(limit.exit_code(), 0) << limit.err();
+  const auto j = nlohmann::json::parse(limit.out());
+  EXPECT_NEAR(j.value("planned_s", 0.0), 1.91, 0.05 * 1.91);
+  EXPECT_EQ(j.value("status", ""), "ok");
+  EXPECT_EQ(j.at("order").size(), 4u);
+  for (const char* k : {"point_mass_s", "point_mass_solve_ms", "full_solve_ms", "pass_t_s", "leg_s", "params"})
+    EXPECT_TRUE(j.contains(k)) << k;
+
+  const std::string dir = out_dir("plan");
+  fs::create_directories(dir);
+  const std::string blocked = dir + "/blocked.yaml";
+  {
+    std::ofstream f(blocked);
+    f << "name: blocked\ncommand: \"Fly over the X.\"\narena: {x: [-2.5, 2.5], y: [-2.5, 2.5], z: [0, 3]}\n"
+         "camera: {height_m: 4.0, diagonal_fov_deg: 84.0}\n"
+         "targets:\n  - {x: 1.0, y: 1.0}\nobstacles:\n  - {x: 1.05, y: 1.0}\n";
+  }
+  Process p1({"vlrr", "plan", "--scene", blocked});
+  ASSERT_TRUE(p1.wait(60.0));
+  EXPECT_EQ(p1.exit_code(), 1);
+  EXPECT_NE(p1.out().find("target_in_keep_out: target 0"), std::string::npos) << p1.out();
+  const std::string bad = dir + "/bad.yaml";
+  {
+    std::ofstream f(bad);
+    f << "name: bad\ncommand: x\ncamera: {height_m: -4.0, diagonal_fov_deg: 84.0}\ntargets: []\n";
+  }
+  Process p2({"vlrr", "plan", "--scene", bad});
+  ASSERT_TRUE(p2.wait(60.0));
+  EXPECT_EQ(p2.exit_code(), 2);
+  EXPECT_NE(p2.err().find("height_m"), std::string::npos) << p2.err();
+  fs::remove_all(dir);
 }
 
 // GIVEN scene 1 WHEN the autopilot baseline flies it THEN it also succeeds (more slowly).

@@ -17,6 +17,7 @@
 #include "participants/common/scene.hpp"
 #include "participants/nmpc/core/controller.hpp"
 #include "participants/nmpc/core/lockstep.hpp"
+#include "participants/lib/planner/planner.hpp"
 #include "participants/safety_monitor/core/gated_flight.hpp"
 
 namespace vlrr::benchmission {
@@ -26,8 +27,16 @@ namespace {
 std::unique_ptr<control::Controller> make_controller(const std::string& name, const models::VehicleParams& vp) {
   if (name == "nmpc") return std::make_unique<nmpc::NmpcController>(nmpc::nmpc_preset("default"), vp);
   if (name == "nmpc-paper") return std::make_unique<nmpc::NmpcController>(nmpc::nmpc_preset("paper"), vp);
+  if (name == "nmpc-fast") return std::make_unique<nmpc::NmpcController>(nmpc::nmpc_preset("fast"), vp);
   if (name == "autopilot") return std::make_unique<autopilot::AutopilotController>(autopilot::AutopilotParams{}, vp);
-  throw ConfigError("bench mission: unknown controller '" + name + "' (nmpc, nmpc-paper, autopilot)");
+  throw ConfigError("bench mission: unknown controller '" + name + "' (nmpc, nmpc-paper, nmpc-fast, autopilot)");
+}
+
+// The scene's physical limit (planner at thrust margin 1, no margins; vlrr plan --limit),
+// in the controllers' target order (given); 0 when it cannot be planned.
+double physical_limit_s(const Scene& scene) {
+  const planner::PlanResult r = planner::plan(planner::problem_from_scene(scene), planner::physical_limit_params(), models::VehicleParams{});
+  return r.ok() ? r.planned_s : 0.0;
 }
 
 // One flight: controller -> safety monitor -> plant (safety::fly_gated, with the options'
@@ -80,9 +89,12 @@ nlohmann::json run(const Options& o) {
   }
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& s : scenes) {
+    const double limit = o.limit ? physical_limit_s(s) : 0.0;
     for (const auto& c : o.controllers) {
       for (int k = 0; k < std::max(1, o.repeats); ++k) {
         nlohmann::json r = fly(s, c, o, o.seed + static_cast<std::uint64_t>(k));
+        r["limit_s"] = limit;
+        r["ratio_to_limit"] = limit > 0 && r["completed"].get<bool>() ? r["flight_s"].get<double>() / limit : 0.0;
         if (o.progress)
           std::fprintf(stderr, "%-10s %-11s %s %6.2f s, clearance %.3f m, collisions %d, vetoes %llu, climb %.2f m %s\n",
                        s.name.c_str(), c.c_str(), r["completed"].get<bool>() ? "done" : "FAIL",
@@ -102,8 +114,8 @@ nlohmann::json run(const Options& o) {
     int n = 0, ok = 0, col = 0, ko = 0;
     double climb = 0;
     std::uint64_t vetoes = 0;
-    double t_sum = 0, clear = std::numeric_limits<double>::infinity(), ratio_sum = 0;
-    int ratio_n = 0;
+    double t_sum = 0, clear = std::numeric_limits<double>::infinity(), ratio_sum = 0, lim_sum = 0;
+    int ratio_n = 0, lim_n = 0;
     for (const auto& r : rows) {
       if (r["controller"] != c) continue;
       ++n;
@@ -115,6 +127,7 @@ nlohmann::json run(const Options& o) {
       if (!r["completed"].get<bool>()) continue;
       ++ok;
       t_sum += r["flight_s"].get<double>();
+      if (r["ratio_to_limit"].get<double>() > 0) lim_sum += r["ratio_to_limit"].get<double>(), ++lim_n;
       const auto it = auto_time.find(r["scene"]);
       if (it != auto_time.end()) {
         ratio_sum += r["flight_s"].get<double>() / it->second;
@@ -132,6 +145,7 @@ nlohmann::json run(const Options& o) {
     s["vetoes"] = vetoes;
     s["max_brake_climb_m"] = climb;
     s["time_ratio_to_autopilot"] = ratio_n > 0 ? ratio_sum / ratio_n : 0.0;
+    s["ratio_to_limit"] = lim_n > 0 ? lim_sum / lim_n : 0.0;
     summary.push_back(s);
   }
   return {{"rows", rows}, {"summary", summary}};
@@ -140,13 +154,14 @@ nlohmann::json run(const Options& o) {
 std::string table(const nlohmann::json& j) {
   std::ostringstream o;
   char buf[256];
-  std::snprintf(buf, sizeof buf, "%-10s %-11s %9s %8s %10s %5s %5s %7s %6s\n", "scene", "controller", "flight_s",
-                "targets", "clearance", "coll", "keep", "vetoes", "climb");
+  std::snprintf(buf, sizeof buf, "%-10s %-11s %9s %7s %6s %8s %10s %5s %5s %7s %6s\n", "scene", "controller", "flight_s",
+                "limit_s", "ratio", "targets", "clearance", "coll", "keep", "vetoes", "climb");
   o << buf;
   for (const auto& r : j["rows"]) {
-    std::snprintf(buf, sizeof buf, "%-10s %-11s %9.2f %4d/%-3d %10.3f %5d %5d %7llu %6.2f%s\n",
+    std::snprintf(buf, sizeof buf, "%-10s %-11s %9.2f %7.2f %6.2f %4d/%-3d %10.3f %5d %5d %7llu %6.2f%s\n",
                   r["scene"].get<std::string>().c_str(), r["controller"].get<std::string>().c_str(),
-                  r["flight_s"].get<double>(), r["targets_reached"].get<int>(), r["targets_total"].get<int>(),
+                  r["flight_s"].get<double>(), r["limit_s"].get<double>(), r["ratio_to_limit"].get<double>(),
+                  r["targets_reached"].get<int>(), r["targets_total"].get<int>(),
                   r["min_clearance_m"].get<double>(), r["collisions"].get<int>(), r["keep_out_entries"].get<int>(),
                   static_cast<unsigned long long>(r["vetoes"].get<std::uint64_t>()), r["max_brake_climb_m"].get<double>(),
                   r["completed"].get<bool>() ? "" : "  NOT COMPLETED");
@@ -156,16 +171,16 @@ std::string table(const nlohmann::json& j) {
   if (!j["rows"].empty() && j["rows"][0].value("faults", "none") != "none")
     o << "; faults " << j["rows"][0]["faults"].get<std::string>();
   o << ")\n";
-  std::snprintf(buf, sizeof buf, "%-11s %7s %8s %10s %10s %5s %5s %7s %9s\n", "controller", "flights", "success",
-                "mean_s", "clearance", "coll", "keep", "vetoes", "ratio_ap");
+  std::snprintf(buf, sizeof buf, "%-11s %7s %8s %10s %10s %5s %5s %7s %9s %9s\n", "controller", "flights", "success",
+                "mean_s", "clearance", "coll", "keep", "vetoes", "ratio_ap", "ratio_lim");
   o << buf;
   for (const auto& s : j["summary"]) {
-    std::snprintf(buf, sizeof buf, "%-11s %7d %7.0f%% %10.2f %10.3f %5d %5d %7llu %9.2f\n",
+    std::snprintf(buf, sizeof buf, "%-11s %7d %7.0f%% %10.2f %10.3f %5d %5d %7llu %9.2f %9.2f\n",
                   s["controller"].get<std::string>().c_str(), s["flights"].get<int>(),
                   100.0 * s["success_rate"].get<double>(), s["mean_flight_s"].get<double>(),
                   s["min_clearance_m"].get<double>(), s["collisions"].get<int>(), s["keep_out_entries"].get<int>(),
                   static_cast<unsigned long long>(s["vetoes"].get<std::uint64_t>()),
-                  s["time_ratio_to_autopilot"].get<double>());
+                  s["time_ratio_to_autopilot"].get<double>(), s["ratio_to_limit"].get<double>());
     o << buf;
   }
   return o.str();
@@ -190,7 +205,8 @@ void add_bench_mission_command(CLI::App* bench, Context& ctx) {
       ->check(CLI::IsMember({"none", "loaded"}));
   cmd->add_option("--repeats", o->repeats, "flights per scene and controller (fault seeds seed, seed+1, ...)")
       ->check(CLI::Range(1, 10000));
-  cmd->add_option("--controllers", o->controllers, "subset of: nmpc nmpc-paper autopilot");
+  cmd->add_option("--controllers", o->controllers, "subset of: nmpc nmpc-paper nmpc-fast autopilot");
+  cmd->add_flag("--limit,!--no-limit", o->limit, "skip the physical limit per scene (vlrr plan --limit, ~1 s a scene)");
   cmd->add_flag("--json", *json, "one JSON object on stdout");
   cmd->callback([&ctx, o, json] {
     guarded(ctx, "vlrr bench mission", [&] {

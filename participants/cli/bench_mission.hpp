@@ -28,6 +28,7 @@ struct Options {
   bool progress = true;             // a line per flight on stderr
   std::string faults = "none";      // none | loaded (safety::loaded_machine_faults)
   int repeats = 1;                  // flights per scene and controller, fault seeds seed, seed+1, ...
+  bool limit = true;                // each scene's physical limit (the planner) and the ratios to it
 };
 
 // Throws ConfigError for a bad scene file or an unknown controller name.

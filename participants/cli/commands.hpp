@@ -47,6 +47,7 @@ void add_perception_commands(CLI::App& app, Context& ctx);
 void add_bench_commands(CLI::App& app, Context& ctx);  // bench nmpc
 void add_bench_mission_command(CLI::App* bench, Context& ctx);  // bench mission (bench_mission.cpp)
 void add_mission_commands(CLI::App& app, Context& ctx);
+void add_plan_command(CLI::App& app, Context& ctx);  // plan (plan_cmd.cpp)
 void add_mission_submit_command(CLI::App* mission, Context& ctx);  // mission submit (submit_cmd.cpp)
 void add_deploy_commands(CLI::App& app, Context& ctx);  // deploy run, check, profile (deploy_cmd.cpp)
 void add_bag_commands(CLI::App& app, Context& ctx);  // bag record, info, play (bag_cmd.cpp)

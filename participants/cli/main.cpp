@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   vlrr::cli::add_perception_commands(app, ctx);
   vlrr::cli::add_bench_commands(app, ctx);
   vlrr::cli::add_mission_commands(app, ctx);
+  vlrr::cli::add_plan_command(app, ctx);
   vlrr::cli::add_deploy_commands(app, ctx);
   vlrr::cli::add_bag_commands(app, ctx);
   vlrr::cli::add_security_commands(app, ctx);

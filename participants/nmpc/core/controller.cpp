@@ -8,6 +8,8 @@
 namespace vlrr::nmpc {
 
 using models::kP;
+// A trajectory is flown at least this long before it is replanned (no replan per tick).
+constexpr double kMinReplanIntervalS = 0.5;
 
 NmpcController::NmpcController(const NmpcParams& params, const models::VehicleParams& vehicle)
     : params_(params),
@@ -33,9 +35,79 @@ void NmpcController::set_mission(const control::Mission& mission, const models::
   solver_->set_world(world);
   status_ = control::ControllerStatus{};
   status_.text = "mission set";
+  mission_ = mission;
+  planned_ = planner::PlanResult{};
+  hold_only_ = false;
+  replans_ = 0;
+  plan_pending_ = params_.reference.mode == "trajectory";
+}
+
+void NmpcController::plan_trajectory(double t_s, const models::State& x) {
+  planner::Problem p;
+  p.start = x;
+  const auto& ordered = sequencer_.ordered();
+  for (int i = sequencer_.reached(); i < sequencer_.total(); ++i) p.targets_W.push_back(ordered[static_cast<std::size_t>(i)]);
+  p.obstacles = mission_.obstacles;
+  p.arena = mission_.arena;
+  planner::PlannerParams pp = params_.planner;
+  pp.order = "given";  // the sequencer's order
+  planned_ = planner::plan(p, pp, vehicle_);
+  traj_t0_s_ = t_s;
+  hold_only_ = !planned_.ok();
+  if (hold_only_) {
+    hold_W_ = x.segment<3>(kP);
+    hold_text_ = std::string("mission cannot be flown: ") + planner::plan_status_text(planned_.status) + ": " +
+                 planned_.reason + "; holding";
+  }
+}
+
+void NmpcController::trajectory_reference(double t_s, const models::State& x) {
+  const int N = params_.ocp.N;
+  const double dt = params_.ocp.dt_s;
+  auto& R = ref_;
+  const planner::Trajectory& tr = planned_.full;
+  if (hold_only_ || tr.empty()) {
+    R = Reference::hover_at(hold_W_, N);
+    return;
+  }
+  // Off the reference by more than the replan distance, or the trajectory over with
+  // targets left: plan again from here through the targets not reached.
+  const double t_rel = t_s - traj_t0_s_;
+  const double off = (tr.state_at(t_rel).segment<3>(kP) - x.segment<3>(kP)).norm();
+  if (!sequencer_.complete() && (off > params_.reference.replan_distance_m || t_rel > tr.duration_s()) &&
+      t_s - traj_t0_s_ >= kMinReplanIntervalS) {
+    ++replans_;
+    plan_trajectory(t_s, x);
+    if (hold_only_ || planned_.full.empty()) {
+      R = Reference::hover_at(hold_W_, N);
+      return;
+    }
+  }
+  const planner::Trajectory& t = planned_.full;
+  R.x.resize(static_cast<std::size_t>(N + 1));
+  R.u.resize(static_cast<std::size_t>(N));
+  R.p_W.resize(static_cast<std::size_t>(N + 1));
+  R.position_scale.assign(static_cast<std::size_t>(N + 1), 1.0);
+  R.velocity_scale.assign(static_cast<std::size_t>(N + 1), 1.0);
+  for (int k = 0; k <= N; ++k) {
+    const double tk = t_s - traj_t0_s_ + k * dt;
+    models::State xr = t.state_at(tk);
+    models::normalize_quaternion(xr);
+    R.x[static_cast<std::size_t>(k)] = xr;
+    R.p_W[static_cast<std::size_t>(k)] = xr.segment<3>(kP);
+    if (k < N) R.u[static_cast<std::size_t>(k)] = t.input_at(tk);
+  }
 }
 
 void NmpcController::build_reference(double t_s, const models::State& x) {
+  if (params_.reference.mode == "trajectory") {
+    if (plan_pending_) {
+      plan_pending_ = false;
+      plan_trajectory(t_s, x);
+    }
+    trajectory_reference(t_s, x);
+    return;
+  }
   const int N = params_.ocp.N;
   const Eigen::Vector3d* cur = sequencer_.current();
   const Eigen::Vector3d target = cur ? *cur : hold_W_;
@@ -137,7 +209,7 @@ models::Input NmpcController::update(double t_s, const models::State& x) {
     status_.cost = last_.cost;
     if (last_.usable) {
       u = solver_->plan().u.front();
-      status_.text = last_.text;
+      status_.text = hold_only_ ? hold_text_ + "; " + last_.text : last_.text;
       if (params_.validate_every > 0 && cvode_ && solves_ % params_.validate_every == 0) {
         status_.validation_error_m = validate_plan_cvode(*cvode_, x0, solver_->plan());
         if (!(status_.validation_error_m <= params_.validation_warn_m)) {

@@ -44,6 +44,10 @@ class NmpcController : public control::Controller {
 
  private:
   void build_reference(double t_s, const models::State& x);
+  // reference.mode trajectory: plans from x through the targets not reached yet (the
+  // vehicle holds where it is when the mission cannot be flown), and fills ref_ from it.
+  void plan_trajectory(double t_s, const models::State& x);
+  void trajectory_reference(double t_s, const models::State& x);
   models::Input fallback(double t_s, const std::string& why);
   models::Input safety_net(const models::Input& u);
   void update_path();
@@ -59,6 +63,18 @@ class NmpcController : public control::Controller {
   control::ControllerStatus status_;
   std::vector<control::PathPoint> path_;
   long solves_ = 0, fallbacks_ = 0, clamps_ = 0;
+  // reference.mode trajectory
+  control::Mission mission_;
+  planner::PlanResult planned_;
+  double traj_t0_s_ = 0.0;     // controller time of the trajectory's t = 0
+  bool plan_pending_ = false;  // plan at the next update (the first state after set_mission)
+  bool hold_only_ = false;     // the mission cannot be flown: hover where it was set
+  std::string hold_text_;      // ... and why (in every status while holding)
+  int replans_ = 0;
+
+ public:
+  const planner::PlanResult& planned() const { return planned_; }
+  int replans() const { return replans_; }
 };
 
 }  // namespace vlrr::nmpc

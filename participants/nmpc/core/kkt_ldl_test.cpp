@@ -8,10 +8,11 @@
 #include <random>
 #include <vector>
 
-#include "participants/nmpc/core/kkt_ldl.hpp"
+#include "participants/lib/ldl/kkt_ldl.hpp"
 #include "participants/nmpc/core/ocp.hpp"
 
 namespace vlrr::nmpc {
+using namespace vlrr::ldl;  // the factorisation moved to participants/lib/ldl (shared with the planner)
 namespace {
 
 struct Triplets {

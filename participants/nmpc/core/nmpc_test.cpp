@@ -784,6 +784,66 @@ TEST(Controller, GivenNoTargetsWhenUpdatedThenHoldsPosition) {
   EXPECT_LT((ctl.reference().p_W.back() - x0.segment<3>(kP)).norm(), 1e-12);
 }
 
+TEST(OcpSolver, GivenFullStateAndInputReferencesWhenSolvedThenThePlanFollowsThemNotHover) {
+  const models::VehicleParams vp;
+  const NmpcParams p = uncapped(nmpc_preset("fast"));
+  OcpSolver hover(p.ocp, p.solver, vp), track(p.ocp, p.solver, vp);
+  const models::State x0 = models::hover_state(Eigen::Vector3d(0.0, 0.0, 1.0));
+  const Reference at_rest = Reference::hover_at(x0.segment<3>(kP), p.ocp.N);
+  Reference moving = at_rest;  // the same positions, a velocity of 1 m/s along x, more thrust
+  models::State xr = x0;
+  xr(models::kV) = 1.0;
+  moving.x.assign(static_cast<std::size_t>(p.ocp.N + 1), xr);
+  moving.u.assign(static_cast<std::size_t>(p.ocp.N), models::hover_input(vp) * 1.2);
+  ASSERT_TRUE(hover.solve(0.0, x0, at_rest).converged);
+  ASSERT_TRUE(track.solve(0.0, x0, moving).converged);
+  const int mid = p.ocp.N / 2;
+  EXPECT_LT(std::abs(hover.plan().x[static_cast<std::size_t>(mid)](models::kV)), 0.05);
+  EXPECT_GT(track.plan().x[static_cast<std::size_t>(mid)](models::kV), 0.1);
+  EXPECT_GT(track.plan().u.back().sum(), hover.plan().u.back().sum());
+}
+
+TEST(Controller, GivenTrajectoryModeWhenMissionSetThenTheReferenceIsThePlannedTrajectoryInTime) {
+  const models::VehicleParams vp;
+  NmpcController ctl(uncapped(nmpc_preset("fast")), vp);
+  const models::State x0 = models::hover_state(Eigen::Vector3d(0.0, 0.0, 1.0));
+  ctl.set_mission(one_target_mission(), x0);
+  const models::Input u = ctl.update(0.0, x0);
+  expect_within_limits(u, vp);
+  ASSERT_TRUE(ctl.planned().ok()) << ctl.planned().reason;
+  const int N = ctl.params().ocp.N;
+  const double dt = ctl.params().ocp.dt_s;
+  const planner::Trajectory& t = ctl.planned().full;
+  ASSERT_EQ(ctl.reference().x.size(), static_cast<std::size_t>(N + 1));
+  for (int k : {0, N / 2, N}) {
+    models::State want = t.state_at(k * dt);
+    models::normalize_quaternion(want);
+    EXPECT_LT((ctl.reference().x[static_cast<std::size_t>(k)] - want).norm(), 1e-9) << "node " << k;
+  }
+  double fastest = 0.0;  // under way within the horizon
+  for (const auto& x : ctl.reference().x) fastest = std::max(fastest, x.segment<3>(models::kV).norm());
+  EXPECT_GT(fastest, 0.5);
+  // Later ticks index the same trajectory by time.
+  ctl.update(0.05, x0);
+  models::State want = t.state_at(0.05);
+  models::normalize_quaternion(want);
+  EXPECT_LT((ctl.reference().x.front() - want).norm(), 1e-9);
+}
+
+TEST(Controller, GivenTrajectoryModeWhenATargetIsInsideAKeepOutThenItHoldsAndSaysWhy) {
+  const models::VehicleParams vp;
+  NmpcController ctl(uncapped(nmpc_preset("fast")), vp);
+  const models::State x0 = models::hover_state(Eigen::Vector3d(0.2, 0.1, 1.0));
+  control::Mission m = one_target_mission();
+  m.targets_W = {Eigen::Vector3d(m.obstacles[0].x_m, m.obstacles[0].y_m + 0.05, 1.0)};
+  ctl.set_mission(m, x0);
+  const models::Input u = ctl.update(0.0, x0);
+  expect_within_limits(u, vp);
+  EXPECT_EQ(ctl.planned().status, planner::PlanStatus::kTargetInKeepOut);
+  EXPECT_NE(ctl.status().text.find("cannot be flown"), std::string::npos) << ctl.status().text;
+  EXPECT_LT((ctl.reference().p_W.back() - x0.segment<3>(kP)).norm(), 1e-12);  // holds where it was
+}
+
 // ---------------------------------------------------------------------------------------
 // Presets and configuration.
 
@@ -810,7 +870,7 @@ TEST(Params, GivenNoPresetKeyOrNoSectionWhenLoadedThenDefaultPreset) {
   expect_same(load_nmpc_params_string("other: 1\n", "t.yaml"), nmpc_preset("default"));
   expect_same(load_nmpc_params_string("", "t.yaml"), nmpc_preset("default"));
   EXPECT_NE(dump_config(nmpc_preset("paper")), dump_config(nmpc_preset("default")));
-  EXPECT_EQ(nmpc_preset_names(), (std::vector<std::string>{"paper", "default"}));
+  EXPECT_EQ(nmpc_preset_names(), (std::vector<std::string>{"paper", "default", "fast"}));
 }
 
 TEST(Params, GivenOverrideWhenLoadedThenOnlyThatKeyChanges) {

@@ -29,7 +29,7 @@
 #include <Eigen/Geometry>
 
 #include "models/cvode.hpp"
-#include "participants/nmpc/core/kkt_ldl.hpp"
+#include "participants/lib/ldl/kkt_ldl.hpp"
 #include "participants/nmpc/core/ocp_nlp.hpp"
 
 namespace vlrr::nmpc {
@@ -206,6 +206,17 @@ void OcpNlp::set_reference(const Reference& ref) {
     ref_.position_scale[k] = k < ref.position_scale.size() ? ref.position_scale[k] : 1.0;
     ref_.velocity_scale[k] = k < ref.velocity_scale.size() ? ref.velocity_scale[k] : 1.0;
   }
+  // Full references: sized once (no allocation after the first tracking solve).
+  auto copy = [](auto& to, const auto& from, std::size_t n) {
+    if (from.empty()) {
+      to.clear();
+      return;
+    }
+    to.resize(n);
+    for (std::size_t k = 0; k < n; ++k) to[k] = from[std::min(k, from.size() - 1)];
+  };
+  copy(ref_.x, ref.x, len);
+  copy(ref_.u, ref.u, len - 1);
 }
 
 void OcpNlp::node_weights(int k, std::array<double, kNx>& w) const {
@@ -224,10 +235,12 @@ double OcpNlp::node_cost(int k, const double* xk, double* grad) const {
   std::array<double, kNx> w;
   node_weights(k, w);
   const Eigen::Vector3d& pr = ref_.p_W[static_cast<std::size_t>(k)];
+  const models::State* xr = ref_.x.empty() ? nullptr : &ref_.x[static_cast<std::size_t>(k)];
   double f = 0.0;
   for (int i = 0; i < kNx; ++i) {
     double r = 0.0;
-    if (i < 3) r = pr[i];
+    if (xr) r = (*xr)[i];
+    else if (i < 3) r = pr[i];
     else if (i == kQ) r = 1.0;
     const double e = xk[i] - r;
     f += w[i] * e * e;
@@ -363,7 +376,7 @@ bool OcpNlp::eval_f(Index, const Number* x, bool, Number& obj_value) {
     f += node_cost(k, x + xi(k), nullptr);
     if (k < N_)
       for (int i = 0; i < kNu; ++i) {
-        const double e = x[ui(k) + i] - u_hover_[i];
+        const double e = x[ui(k) + i] - input_ref(k)[i];
         f += ocp_.r_input * e * e;
       }
   }
@@ -376,7 +389,7 @@ bool OcpNlp::eval_grad_f(Index n, const Number* x, bool, Number* grad_f) {
   for (int k = 0; k <= N_; ++k) {
     node_cost(k, x + xi(k), grad_f + xi(k));
     if (k < N_)
-      for (int i = 0; i < kNu; ++i) grad_f[ui(k) + i] = 2.0 * ocp_.r_input * (x[ui(k) + i] - u_hover_[i]);
+      for (int i = 0; i < kNu; ++i) grad_f[ui(k) + i] = 2.0 * ocp_.r_input * (x[ui(k) + i] - input_ref(k)[i]);
   }
   return true;
 }
@@ -583,7 +596,7 @@ OcpSolver::OcpSolver(const OcpParams& ocp, const SolverParams& solver, const mod
   o->SetIntegerValue("print_level", 0);
   o->SetStringValue("sb", "yes");
   if (solver_.linear_solver == "ldl") {
-    register_ldl_as_ipopt_ma27();
+    ldl::register_ldl_as_ipopt_ma27();
     o->SetStringValue("linear_solver", "ma27");
     o->SetNumericValue("ma27_pivtol", solver_.ldl_pivtol);
     o->SetNumericValue("ma27_pivtolmax", std::max(1e-4, solver_.ldl_pivtol));

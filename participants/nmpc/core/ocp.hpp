@@ -44,6 +44,11 @@ struct Reference {
   std::vector<Eigen::Vector3d> p_W;     // [m] N+1 positions
   std::vector<double> position_scale;   // N+1 multipliers of q_position
   std::vector<double> velocity_scale;   // N+1 multipliers of q_velocity
+  // Trajectory tracking (optional): when x is not empty, node k's whole state reference is
+  // x[k] (position, velocity, attitude, rates; p_W then only names the positions for the
+  // path), and when u is not empty, interval k's input reference is u[k] (else hover).
+  std::vector<models::State> x;         // N+1 (shorter: the last one repeated)
+  std::vector<models::Input> u;         // N
   // Every node at one hovering target, scales 1.
   static Reference hover_at(const Eigen::Vector3d& p_W, int N);
 };

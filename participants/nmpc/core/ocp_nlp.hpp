@@ -105,6 +105,10 @@ class OcpNlp : public Ipopt::TNLP {
   models::State x_meas_ = models::hover_state();
   models::Input u_hover_ = models::Input::Zero();
   Reference ref_;
+  // Interval k's input reference: the trajectory's, else hover.
+  const models::Input& input_ref(int k) const {
+    return ref_.u.empty() ? u_hover_ : ref_.u[static_cast<std::size_t>(k)];
+  }
   // Sparsity: [A B] entries of a stage (row, col within the 13×17 block), Hessian entries
   // of a stage block (lower triangle) and of the terminal block, and their positions.
   std::vector<std::array<int, 2>> ab_;

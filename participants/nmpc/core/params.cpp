@@ -67,14 +67,33 @@ NmpcParams default_preset() {
   return p;
 }
 
+// Trajectory tracking: the planner's time-optimal trajectory (thrust margin 0.85, keep-out
+// margin 0.15 m beyond the NMPC's 0.12 and the monitor's 0.05, a brake leg to rest) tracked
+// in states and inputs; no obstacle penalty (the keep-outs are hard constraints already).
+NmpcParams fast_preset() {
+  NmpcParams p = default_preset();
+  p.preset = "fast";
+  p.reference.mode = "trajectory";
+  p.ocp.q_position = 50.0;
+  p.ocp.q_velocity = 5.0;
+  p.ocp.q_attitude = 5.0;
+  p.ocp.q_rate = 0.5;
+  p.ocp.r_input = 0.05;
+  p.ocp.terminal_factor = 2.0;
+  p.ocp.obstacle_gain = 0.0;
+  p.planner.keep_out_margin_m = 0.15;
+  return p;
+}
+
 }  // namespace
 
-std::vector<std::string> nmpc_preset_names() { return {"paper", "default"}; }
+std::vector<std::string> nmpc_preset_names() { return {"paper", "default", "fast"}; }
 
 NmpcParams nmpc_preset(const std::string& name) {
   if (name == "paper") return paper_preset();
   if (name == "default") return default_preset();
-  throw ConfigError("nmpc: unknown preset '" + name + "' (known: paper, default)");
+  if (name == "fast") return fast_preset();
+  throw ConfigError("nmpc: unknown preset '" + name + "' (known: paper, default, fast)");
 }
 
 namespace {
@@ -92,7 +111,8 @@ NmpcParams load_from(const YAML::Node& doc, const std::string& file, const std::
     const YAML::Node pn = node["preset"];
     if (!pn.IsScalar()) at.child("preset").fail("expected a preset name", pn);
     base = pn.Scalar();
-    if (base != "paper" && base != "default") at.child("preset").fail("unknown preset '" + base + "' (paper, default)", pn);
+    if (base != "paper" && base != "default" && base != "fast")
+      at.child("preset").fail("unknown preset '" + base + "' (paper, default, fast)", pn);
   }
   NmpcParams p = nmpc_preset(base);
   ConfigLoader::read(at, node, p);

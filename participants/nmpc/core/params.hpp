@@ -14,6 +14,7 @@
 
 #include "participants/common/config.hpp"
 #include "participants/common/control.hpp"
+#include "participants/lib/planner/planner.hpp"
 
 namespace vlrr::nmpc {
 
@@ -192,6 +193,13 @@ struct SolverParams {
 
 // How the controller picks the per-node reference.
 struct ReferenceParams {
+  // target: the per-node reference is the current target (the paper's point-to-point
+  // scheme, pass_through below); trajectory: the planner's time-optimal trajectory through
+  // every target (participants/lib/planner), tracked in time, states and inputs.
+  std::string mode = "target";
+  // trajectory: replan from the measured state through the targets not yet reached when
+  // the vehicle is this far off the reference, or the trajectory ended with targets left.
+  double replan_distance_m = 0.5;
   // Fly through intermediate targets: once the previous plan passes within capture_radius_m
   // of the current target (closest node k*), nodes after k* reference the next target,
   // node k* gets gate_weight × the position weight, and the velocity weight of nodes up to
@@ -207,6 +215,8 @@ struct ReferenceParams {
 
   template <class V>
   void visit(V& v) {
+    v("mode", mode, one_of({"target", "trajectory"}));
+    v("replan_distance_m", replan_distance_m, greater_than(0.0));
     v("pass_through", pass_through);
     v("capture_radius_m", capture_radius_m, greater_than(0.0));
     v("gate_weight", gate_weight, at_least(0.0));
@@ -224,19 +234,21 @@ struct NmpcParams {
   SolverParams solver;
   ReferenceParams reference;
   control::SequencerParams sequencer;
+  planner::PlannerParams planner;  // reference.mode trajectory
   // CVODE check of the plan every k-th solve (0: never); warn above the bound.
   int validate_every = 0;
   double validation_warn_m = 0.05;  // [m]
 
   template <class V>
   void visit(V& v) {
-    v("preset", preset, one_of({"paper", "default"}));
+    v("preset", preset, one_of({"paper", "default", "fast"}));
     // Loading: the named preset is the base the keys that follow override.
     if constexpr (std::is_same_v<V, ConfigLoader>) *this = nmpc_preset(preset);
     v("ocp", ocp);
     v("solver", solver);
     v("reference", reference);
     v("sequencer", sequencer);
+    v("planner", planner);
     v("validate_every", validate_every, in_range(0, 1e6));
     v("validation_warn_m", validation_warn_m, greater_than(0.0));
   }

@@ -34,7 +34,7 @@
 
 #include <vector>
 
-namespace vlrr::nmpc {
+namespace vlrr::ldl {
 
 // The numeric core, usable directly (tests) and through the MA27 entry points.
 struct LdlResult {
@@ -56,4 +56,4 @@ void ldl_solve(const double* a, const int* iw, double* rhs);
 // Makes Ipopt's "ma27" linear solver these routines (idempotent, thread-safe).
 void register_ldl_as_ipopt_ma27();
 
-}  // namespace vlrr::nmpc
+}  // namespace vlrr::ldl

@@ -1,6 +1,6 @@
 // Sparse symmetric indefinite LDLᵀ with dynamic minimum-degree threshold pivoting (see
 // kkt_ldl.hpp), and its MA27 entry points for Ipopt.
-#include "participants/nmpc/core/kkt_ldl.hpp"
+#include "participants/lib/ldl/kkt_ldl.hpp"
 
 #include <HSLLoader.h>
 
@@ -10,7 +10,7 @@
 #include <cstring>
 #include <mutex>
 
-namespace vlrr::nmpc {
+namespace vlrr::ldl {
 
 namespace {
 
@@ -479,4 +479,4 @@ void register_ldl_as_ipopt_ma27() {
   std::call_once(once, [] { LSL_setMA27(&ma27ad, &ma27bd, &ma27cd, &ma27id); });
 }
 
-}  // namespace vlrr::nmpc
+}  // namespace vlrr::ldl

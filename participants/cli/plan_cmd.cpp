@@ -1,0 +1,119 @@
+// vlrr plan: the time-optimal trajectory through a scene's targets (participants/lib/planner).
+//
+// Prints the planned time to the last target (passed at speed), the point-mass time, the
+// order and both solve times; with --json one JSON object (keys below); with --csv the full
+// trajectory (t, state, inputs). `--limit` sets the physical limit's settings (thrust margin
+// 1, keep-out = obstacle + vehicle radius, 0.15 m, no arena margin, no brake leg); options
+// given with it override them. Exit code 0 planned, 1 the mission cannot be flown (the
+// status names the target and why), 2 bad input (scene, config, option).
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "participants/cli/commands.hpp"
+#include "participants/common/scene.hpp"
+#include "participants/lib/planner/planner.hpp"
+
+namespace vlrr::cli {
+
+namespace {
+
+nlohmann::json plan_json(const std::string& scene, const planner::PlanResult& r, const planner::PlannerParams& pp) {
+  nlohmann::json j;
+  j["scene"] = scene;
+  j["status"] = planner::plan_status_text(r.status);
+  j["reason"] = r.reason;
+  j["failed_target"] = r.failed_target;
+  j["order"] = r.order;
+  j["planned_s"] = r.planned_s;
+  j["point_mass_s"] = r.point_mass_s;
+  j["point_mass_solve_ms"] = r.point_mass_stats.solve_ms;
+  j["point_mass_iterations"] = r.point_mass_stats.iterations;
+  j["full_solve_ms"] = r.full_stats.solve_ms;
+  j["full_iterations"] = r.full_stats.iterations;
+  j["full_max_violation"] = r.full_stats.max_violation;
+  j["order_ms"] = r.order_ms;
+  j["duration_s"] = r.full.duration_s();
+  j["pass_t_s"] = r.full.pass_t_s;
+  j["leg_s"] = r.full.leg_s;
+  j["params"] = {{"thrust_margin", pp.thrust_margin},       {"keep_out_margin_m", pp.keep_out_margin_m},
+                 {"arena_margin_m", pp.arena_margin_m},     {"pass_tolerance_m", pp.pass_tolerance_m},
+                 {"tilt_max_deg", pp.tilt_max_deg},         {"nodes_per_leg", pp.nodes_per_leg},
+                 {"brake_to_stop", pp.brake_to_stop},       {"order", pp.order}};
+  return j;
+}
+
+void write_csv(const std::string& path, const planner::Trajectory& t) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error("cannot write " + path);
+  f << "t_s,px,py,pz,vx,vy,vz,qw,qx,qy,qz,wx,wy,wz,u1,u2,u3,u4\n" << std::setprecision(9);
+  for (std::size_t n = 0; n < t.x.size(); ++n) {
+    f << t.t_s[n];
+    for (int k = 0; k < models::kNx; ++k) f << ',' << t.x[n](k);
+    const models::Input u = n < t.u.size() ? t.u[n] : t.u.back();
+    for (int k = 0; k < models::kNu; ++k) f << ',' << u(k);
+    f << '\n';
+  }
+}
+
+}  // namespace
+
+void add_plan_command(CLI::App& app, Context& ctx) {
+  struct Args {
+    std::string scene, config, vehicle, csv, order;
+    double thrust_margin = -1, keep_out_margin = -1, tolerance = -1, tilt = -1;
+    int nodes = 0;
+    bool limit = false, no_brake = false, json = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* c = app.add_subcommand("plan", "the time-optimal trajectory through a scene's targets (full model)");
+  c->add_option("--scene", a->scene, "scene file (default: scenes/scene1.yaml)")->check(CLI::ExistingFile);
+  c->add_option("--config", a->config, "planner YAML (section 'planner')")->check(CLI::ExistingFile);
+  c->add_option("--vehicle", a->vehicle, "vehicle YAML (section 'vehicle')")->check(CLI::ExistingFile);
+  c->add_flag("--limit", a->limit, "the physical limit's settings (thrust 1, no margins, 0.15 m, no brake leg)");
+  c->add_option("--thrust-margin", a->thrust_margin, "motor forces <= this x the maximum")->check(CLI::Range(0.3, 1.0));
+  c->add_option("--keep-out-margin", a->keep_out_margin, "[m] beyond obstacle + vehicle radius")->check(CLI::Range(0.0, 5.0));
+  c->add_option("--tolerance", a->tolerance, "[m] a target is passed within this")->check(CLI::Range(0.001, 5.0));
+  c->add_option("--tilt-max-deg", a->tilt, "[deg] tilt limit")->check(CLI::Range(1.0, 89.0));
+  c->add_option("--nodes", a->nodes, "RK4 intervals per leg")->check(CLI::Range(4, 400));
+  c->add_option("--order", a->order, "given or fastest")->check(CLI::IsMember({"given", "fastest"}));
+  c->add_flag("--no-brake", a->no_brake, "no brake leg after the last target");
+  c->add_option("--csv", a->csv, "write the full trajectory here");
+  c->add_flag("--json", a->json, "one JSON object on stdout");
+  c->callback([&ctx, a] {
+    guarded(ctx, "vlrr plan", [&] {
+      const std::string scene_path = a->scene.empty() ? source_dir() + "/scenes/scene1.yaml" : a->scene;
+      const Scene scene = load_scene(scene_path);
+      const models::VehicleParams vp = a->vehicle.empty() ? models::VehicleParams{} : models::load_vehicle_params(a->vehicle);
+      planner::PlannerParams pp =
+          a->config.empty() ? planner::PlannerParams{} : load_config_file<planner::PlannerParams>(a->config, "planner");
+      if (a->limit) pp = planner::physical_limit_params(pp);
+      if (a->thrust_margin > 0) pp.thrust_margin = a->thrust_margin;
+      if (a->keep_out_margin >= 0) pp.keep_out_margin_m = a->keep_out_margin;
+      if (a->tolerance > 0) pp.pass_tolerance_m = a->tolerance;
+      if (a->tilt > 0) pp.tilt_max_deg = a->tilt;
+      if (a->nodes > 0) pp.nodes_per_leg = a->nodes;
+      if (!a->order.empty()) pp.order = a->order;
+      if (a->no_brake) pp.brake_to_stop = false;
+      const planner::PlanResult r = planner::plan(planner::problem_from_scene(scene), pp, vp);
+      if (!a->csv.empty() && !r.full.empty()) write_csv(a->csv, r.full);
+      if (a->json) {
+        std::cout << plan_json(scene.name, r, pp).dump() << std::endl;
+      } else if (r.ok()) {
+        std::cout << std::fixed << std::setprecision(3) << scene.name << ": planned " << r.planned_s
+                  << " s to the last target (point mass " << r.point_mass_s << " s), order";
+        for (int i : r.order) std::cout << ' ' << i;
+        std::cout << std::setprecision(1) << "\n  solve: point mass " << r.point_mass_stats.solve_ms << " ms ("
+                  << r.point_mass_stats.iterations << " it), full model " << r.full_stats.solve_ms << " ms ("
+                  << r.full_stats.iterations << " it), orders " << r.order_ms << " ms\n";
+      } else {
+        std::cout << scene.name << ": " << planner::plan_status_text(r.status) << ": " << r.reason << "\n";
+      }
+      return r.ok() ? 0 : 1;
+    });
+  });
+}
+
+}  // namespace vlrr::cli

@@ -1,0 +1,3 @@
+# Libraries shared by participants and the CLI (no DDS in here).
+add_subdirectory(ldl)      # the sparse LDLᵀ behind Ipopt's KKT solves (NMPC and planner)
+add_subdirectory(planner)

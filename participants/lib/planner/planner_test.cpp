@@ -1,0 +1,172 @@
+// The time-optimal planner: the physical limit against the independent solution, the
+// trajectory's feasibility, a straight leg against the point-mass bang-bang time, order
+// choice, and missions that cannot be flown.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "participants/common/scene.hpp"
+#include "participants/lib/planner/planner.hpp"
+
+namespace vlrr::planner {
+namespace {
+
+Problem scene_problem(const std::string& file) {
+  return problem_from_scene(load_scene(std::string(VLRR_SOURCE_DIR) + "/scenes/" + file));
+}
+
+// Every constraint of the formulation, checked on the returned trajectory.
+void expect_feasible(const Problem& p, const PlanResult& r, const PlannerParams& pp, const models::VehicleParams& vp) {
+  const Trajectory& t = r.full;
+  ASSERT_FALSE(t.empty());
+  EXPECT_LT(dynamics_residual(t, vp), 1e-6);
+  const double inset = vp.radius_m + pp.arena_margin_m;
+  const double u_max = pp.thrust_margin * vp.motor_force_max_N;
+  for (std::size_t n = 0; n < t.x.size(); ++n) {
+    const Eigen::Vector3d pos = t.x[n].head<3>();
+    for (const auto& o : p.obstacles) {
+      const double R = world::keep_out_radius_m(o, vp.radius_m, pp.keep_out_margin_m);
+      EXPECT_GE(world::horizontal_distance_m(o, pos), R - 1e-6) << "node " << n;
+      if (n + 1 < t.x.size()) {  // between nodes: the chord cuts at most a millimetre in
+        const Eigen::Vector3d next = t.x[n + 1].head<3>();
+        EXPECT_GE(world::segment_point_distance_m(pos.head<2>(), next.head<2>(), Eigen::Vector2d(o.x_m, o.y_m)),
+                  R - 2e-3)
+            << "segment " << n;
+      }
+    }
+    for (int k = 0; k < 2; ++k) {
+      EXPECT_GE(pos(k), p.arena.min_W(k) + inset - 1e-6);
+      EXPECT_LE(pos(k), p.arena.max_W(k) - inset + 1e-6);
+    }
+    EXPECT_GE(pos.z(), pp.min_altitude_m - 1e-6);
+    EXPECT_LE(std::abs(t.x[n](models::kQ + 1)), std::sin(pp.tilt_max_deg * M_PI / 360.0) + 1e-6);
+    EXPECT_LE(std::abs(t.x[n](models::kQ + 2)), std::sin(pp.tilt_max_deg * M_PI / 360.0) + 1e-6);
+    if (n < t.u.size()) {
+      EXPECT_LE(t.u[n].maxCoeff(), u_max + 1e-6) << "interval " << n;
+      EXPECT_GE(t.u[n].minCoeff(), vp.motor_force_min_N - 1e-6) << "interval " << n;
+    }
+  }
+  ASSERT_EQ(t.pass_t_s.size(), p.targets_W.size());
+  for (std::size_t i = 0; i < r.order.size(); ++i) {
+    const Eigen::Vector3d at = t.state_at(t.pass_t_s[i]).head<3>();
+    EXPECT_LE((at - p.targets_W[static_cast<std::size_t>(r.order[i])]).norm(), pp.pass_tolerance_m + 1e-6) << "target " << i;
+  }
+}
+
+TEST(Planner, GivenThePaperScenes_WhenPlannedAtThePhysicalLimit_ThenWithinFivePercentOfTheIndependentSolution) {
+  const models::VehicleParams vp;
+  const PlannerParams pp = physical_limit_params();
+  // shared/design/TARGETS.md: CasADi + Ipopt, free leg durations, 60 nodes a leg.
+  for (const auto& [file, limit] : {std::pair<const char*, double>{"scene1.yaml", 1.68}, {"scene2.yaml", 1.91}}) {
+    const Problem p = scene_problem(file);
+    const PlanResult r = plan(p, pp, vp);
+    ASSERT_TRUE(r.ok()) << file << ": " << r.reason;
+    EXPECT_NEAR(r.planned_s, limit, 0.05 * limit) << file;
+    EXPECT_DOUBLE_EQ(r.planned_s, r.full.pass_t_s.back());
+    expect_feasible(p, r, pp, vp);
+  }
+}
+
+TEST(Planner, GivenTheFlightSettings_WhenScene1IsPlanned_ThenEveryConstraintHoldsAndItEndsAtRest) {
+  const models::VehicleParams vp;
+  const PlannerParams pp;  // thrust margin 0.85, keep-out margin 0.1 m, brake leg
+  const Problem p = scene_problem("scene1.yaml");
+  const PlanResult r = plan(p, pp, vp);
+  ASSERT_TRUE(r.ok()) << r.reason;
+  expect_feasible(p, r, pp, vp);
+  EXPECT_GT(r.full.duration_s(), r.planned_s);  // the brake leg follows the last target
+  const models::State end = r.full.x.back();
+  EXPECT_LT(end.segment<3>(models::kV).norm(), 1e-6);
+  EXPECT_LT(end.segment<3>(models::kW).norm(), 1e-6);
+  // Margins cost time: slower than the limit, and the point mass is only a warm start.
+  const PlanResult limit = plan(p, physical_limit_params(), vp);
+  ASSERT_TRUE(limit.ok());
+  EXPECT_GT(r.planned_s, limit.planned_s);
+  EXPECT_TRUE(r.point_mass_stats.converged);
+  EXPECT_GT(r.point_mass_s, 0.0);
+}
+
+TEST(Planner, GivenOneStraightLevelLeg_ThenTheTimeIsNearThePointMassBangBangTime) {
+  const models::VehicleParams vp;
+  PlannerParams pp = physical_limit_params();
+  pp.tilt_max_deg = 60.0;
+  pp.pass_tolerance_m = 0.01;
+  Problem p;
+  p.start = models::hover_state(Eigen::Vector3d(-2.0, 0.0, 1.0));
+  p.targets_W = {Eigen::Vector3d(2.0, 0.0, 1.0)};
+  p.arena = world::arena_box({-3, -3, 0}, {3, 3, 3});
+  const PlanResult r = plan(p, pp, vp);
+  ASSERT_TRUE(r.ok()) << r.reason;
+  // Full acceleration from rest, passed at speed: d = a t²/2 with a the horizontal
+  // acceleration at 60° tilt holding altitude (thrust 2 g <= 3 g), d less the tolerance.
+  const double a = vp.gravity_mps2 * std::tan(M_PI / 3.0);
+  const double bang_bang = std::sqrt(2.0 * (4.0 - pp.pass_tolerance_m) / a);
+  EXPECT_GT(r.planned_s, bang_bang * 0.99);  // never faster than the point mass
+  // ... and slower only by tilting up (rate- and torque-limited), a few percent here.
+  EXPECT_LT(r.planned_s, bang_bang * 1.08);
+}
+
+TEST(Planner, GivenAZigZagOrder_WhenTheFastestOrderIsAsked_ThenItIsNotSlowerThanTheGivenOne) {
+  const models::VehicleParams vp;
+  Problem p;
+  p.start = models::hover_state(Eigen::Vector3d(0, 0, 1));
+  p.targets_W = {Eigen::Vector3d(1.5, 0, 1), Eigen::Vector3d(-1.5, 0.3, 1), Eigen::Vector3d(0.8, 0.2, 1)};
+  p.arena = world::arena_box({-2.5, -2.5, 0}, {2.5, 2.5, 3});
+  PlannerParams pp;
+  pp.brake_to_stop = false;
+  const PlanResult given = plan(p, pp, vp);
+  pp.order = "fastest";
+  pp.orders_full = 2;
+  const PlanResult fastest = plan(p, pp, vp);
+  ASSERT_TRUE(given.ok() && fastest.ok());
+  EXPECT_EQ(given.order, (std::vector<int>{0, 1, 2}));
+  EXPECT_NE(fastest.order, given.order);
+  EXPECT_LT(fastest.planned_s, given.planned_s);
+}
+
+TEST(Planner, GivenMissionsThatCannotBeFlown_ThenTheStatusNamesTheTargetAndTheReason) {
+  const models::VehicleParams vp;
+  const PlannerParams pp;
+  Problem p = scene_problem("scene1.yaml");
+  Problem in_keep_out = p;
+  in_keep_out.targets_W[1] = Eigen::Vector3d(p.obstacles[0].x_m + 0.1, p.obstacles[0].y_m, 1.0);
+  PlanResult r = plan(in_keep_out, pp, vp);
+  EXPECT_EQ(r.status, PlanStatus::kTargetInKeepOut);
+  EXPECT_EQ(r.failed_target, 1);
+  EXPECT_NE(r.reason.find("obstacle 0"), std::string::npos) << r.reason;
+
+  Problem outside = p;
+  outside.targets_W[2] = Eigen::Vector3d(2.45, 0.0, 1.0);  // the vehicle's disc would leave the arena
+  r = plan(outside, pp, vp);
+  EXPECT_EQ(r.status, PlanStatus::kTargetOutsideArena);
+  EXPECT_EQ(r.failed_target, 2);
+  outside.targets_W[2] = Eigen::Vector3d(std::nan(""), 0.0, 1.0);
+  EXPECT_EQ(plan(outside, pp, vp).status, PlanStatus::kTargetOutsideArena);
+
+  Problem none = p;
+  none.targets_W.clear();
+  EXPECT_EQ(plan(none, pp, vp).status, PlanStatus::kNoTargets);
+  Problem bad_start = p;
+  bad_start.start(0) = std::nan("");
+  EXPECT_EQ(plan(bad_start, pp, vp).status, PlanStatus::kStartInvalid);
+  EXPECT_STREQ(plan_status_text(PlanStatus::kTargetInKeepOut), "target_in_keep_out");
+}
+
+TEST(Planner, GivenATrajectory_ThenStatesAndInputsAreSampledBetweenNodes) {
+  Trajectory t;
+  t.t_s = {0.0, 1.0, 2.0};
+  t.x = {models::hover_state(Eigen::Vector3d(0, 0, 1)), models::hover_state(Eigen::Vector3d(1, 0, 1)),
+         models::hover_state(Eigen::Vector3d(1, 2, 1))};
+  t.u = {models::Input::Constant(1.0), models::Input::Constant(2.0)};
+  EXPECT_NEAR(t.state_at(0.5)(0), 0.5, 1e-12);
+  EXPECT_NEAR(t.state_at(1.5)(1), 1.0, 1e-12);
+  EXPECT_NEAR(t.state_at(5.0)(1), 2.0, 1e-12);
+  EXPECT_NEAR(t.state_at(-1.0)(0), 0.0, 1e-12);
+  EXPECT_EQ(t.input_at(0.5)(0), 1.0);
+  EXPECT_EQ(t.input_at(1.5)(0), 2.0);
+  EXPECT_EQ(t.input_at(9.0)(0), 2.0);
+  EXPECT_DOUBLE_EQ(t.duration_s(), 2.0);
+}
+
+}  // namespace
+}  // namespace vlrr::planner
