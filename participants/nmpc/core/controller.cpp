@@ -53,6 +53,8 @@ void NmpcController::plan_trajectory(double t_s, const models::State& x) {
   pp.order = "given";  // the sequencer's order
   planned_ = planner::plan(p, pp, vehicle_);
   traj_t0_s_ = t_s;
+  tau_s_ = 0.0;
+  last_t_s_ = t_s;
   hold_only_ = !planned_.ok();
   if (hold_only_) {
     hold_W_ = x.segment<3>(kP);
@@ -72,7 +74,21 @@ void NmpcController::trajectory_reference(double t_s, const models::State& x) {
   }
   // Off the reference by more than the replan distance, or the trajectory over with
   // targets left: plan again from here through the targets not reached.
-  const double t_rel = t_s - traj_t0_s_;
+  // Re-timing: the trajectory's time advances with the clock, but to the point closest to
+  // the vehicle (never backwards, at most 50 ms ahead of the clock), so a vehicle that lags
+  // (motor lag, drag) is not pulled along a reference running away from it.
+  const double nominal = tau_s_ + (t_s - last_t_s_);
+  double tau = nominal;
+  if (params_.reference.retime) {
+    double best = std::numeric_limits<double>::infinity();
+    for (double c = tau_s_; c <= nominal + 0.05; c += 0.0025) {
+      const double d = (tr.state_at(c).segment<3>(kP) - x.segment<3>(kP)).squaredNorm();
+      if (d < best) best = d, tau = c;
+    }
+  }
+  tau_s_ = tau;
+  last_t_s_ = t_s;
+  const double t_rel = tau_s_;
   const double off = (tr.state_at(t_rel).segment<3>(kP) - x.segment<3>(kP)).norm();
   if (!sequencer_.complete() && (off > params_.reference.replan_distance_m || t_rel > tr.duration_s()) &&
       t_s - traj_t0_s_ >= kMinReplanIntervalS) {
@@ -90,7 +106,7 @@ void NmpcController::trajectory_reference(double t_s, const models::State& x) {
   R.position_scale.assign(static_cast<std::size_t>(N + 1), 1.0);
   R.velocity_scale.assign(static_cast<std::size_t>(N + 1), 1.0);
   for (int k = 0; k <= N; ++k) {
-    const double tk = t_s - traj_t0_s_ + k * dt;
+    const double tk = tau_s_ + k * dt;
     models::State xr = t.state_at(tk);
     models::normalize_quaternion(xr);
     R.x[static_cast<std::size_t>(k)] = xr;

@@ -67,6 +67,8 @@ class NmpcController : public control::Controller {
   control::Mission mission_;
   planner::PlanResult planned_;
   double traj_t0_s_ = 0.0;     // controller time of the trajectory's t = 0
+  double tau_s_ = 0.0;         // the trajectory time the reference starts at (re-timed)
+  double last_t_s_ = 0.0;      // controller time of the last reference
   bool plan_pending_ = false;  // plan at the next update (the first state after set_mission)
   bool hold_only_ = false;     // the mission cannot be flown: hover where it was set
   std::string hold_text_;      // ... and why (in every status while holding)

@@ -823,11 +823,20 @@ TEST(Controller, GivenTrajectoryModeWhenMissionSetThenTheReferenceIsThePlannedTr
   double fastest = 0.0;  // under way within the horizon
   for (const auto& x : ctl.reference().x) fastest = std::max(fastest, x.segment<3>(models::kV).norm());
   EXPECT_GT(fastest, 0.5);
-  // Later ticks index the same trajectory by time.
+  // Re-timed: a vehicle that has not moved keeps the reference at the trajectory's start
+  // (it is not pulled along a reference running away from it) ...
   ctl.update(0.05, x0);
-  models::State want = t.state_at(0.05);
+  EXPECT_LT((ctl.reference().x.front().segment<3>(kP) - x0.segment<3>(kP)).norm(), 1e-3);
+  // ... and without re-timing the clock alone indexes the trajectory.
+  NmpcParams clock = uncapped(nmpc_preset("fast"));
+  clock.reference.retime = false;
+  NmpcController by_clock(clock, vp);
+  by_clock.set_mission(one_target_mission(), x0);
+  by_clock.update(0.0, x0);
+  by_clock.update(0.05, x0);
+  models::State want = by_clock.planned().full.state_at(0.05);
   models::normalize_quaternion(want);
-  EXPECT_LT((ctl.reference().x.front() - want).norm(), 1e-9);
+  EXPECT_LT((by_clock.reference().x.front() - want).norm(), 1e-9);
 }
 
 TEST(Controller, GivenTrajectoryModeWhenATargetIsInsideAKeepOutThenItHoldsAndSaysWhy) {

@@ -82,6 +82,7 @@ NmpcParams fast_preset() {
   p.ocp.terminal_factor = 2.0;
   p.ocp.obstacle_gain = 0.0;
   p.planner.keep_out_margin_m = 0.15;
+  p.planner.pass_tolerance_m = 0.05;  // tracking error up to 0.10 m still passes within the 0.15 m acceptance
   return p;
 }
 

@@ -200,6 +200,9 @@ struct ReferenceParams {
   // trajectory: replan from the measured state through the targets not yet reached when
   // the vehicle is this far off the reference, or the trajectory ended with targets left.
   double replan_distance_m = 0.5;
+  // trajectory: re-time the reference to the point of the trajectory closest to the vehicle
+  // (never backwards, at most 50 ms ahead of the clock); off: indexed by the clock alone.
+  bool retime = true;
   // Fly through intermediate targets: once the previous plan passes within capture_radius_m
   // of the current target (closest node k*), nodes after k* reference the next target,
   // node k* gets gate_weight × the position weight, and the velocity weight of nodes up to
@@ -217,6 +220,7 @@ struct ReferenceParams {
   void visit(V& v) {
     v("mode", mode, one_of({"target", "trajectory"}));
     v("replan_distance_m", replan_distance_m, greater_than(0.0));
+    v("retime", retime);
     v("pass_through", pass_through);
     v("capture_radius_m", capture_radius_m, greater_than(0.0));
     v("gate_weight", gate_weight, at_least(0.0));
