@@ -1,6 +1,7 @@
 // The multi-leg minimum-time NLP behind the planner (planner.hpp), for any model with a
 // discrete step and its derivatives: the point mass and the full quadrotor share it.
-// Internal to participants/lib/planner.
+// Internal to participants/lib/planner. VLRR_PLANNER_DEBUG=1 in the environment prints
+// Ipopt's iterations and timing statistics of every solve (for tuning; off by default).
 #pragma once
 
 #include <memory>

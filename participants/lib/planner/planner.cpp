@@ -192,8 +192,8 @@ PlanResult check_problem(const Problem& p, const PlannerParams& pp, const models
   for (std::size_t i = 0; i < p.targets_W.size(); ++i) {
     const Eigen::Vector3d& t = p.targets_W[i];
     std::ostringstream why;
-    if (!t.allFinite() || ((t - t.cwiseMax(lo - Eigen::Vector3d::Constant(tol)).cwiseMin(hi + Eigen::Vector3d::Constant(tol)))
-                               .norm() > 0.0)) {
+    const bool outside = (t.array() < lo.array() - tol).any() || (t.array() > hi.array() + tol).any();
+    if (!t.allFinite() || outside) {
       why << "target " << i << " at (" << t.x() << ", " << t.y() << ", " << t.z()
           << ") m is outside the arena less the vehicle radius and margin";
       r.status = PlanStatus::kTargetOutsideArena;

@@ -63,13 +63,23 @@ void NmpcController::plan_trajectory(double t_s, const models::State& x) {
   }
 }
 
+void NmpcController::hold_reference() {
+  // In place (the vectors keep their capacity): this runs every tick while holding.
+  const std::size_t n = static_cast<std::size_t>(params_.ocp.N + 1);
+  ref_.x.clear();
+  ref_.u.clear();
+  ref_.p_W.assign(n, hold_W_);
+  ref_.position_scale.assign(n, 1.0);
+  ref_.velocity_scale.assign(n, 1.0);
+}
+
 void NmpcController::trajectory_reference(double t_s, const models::State& x) {
   const int N = params_.ocp.N;
   const double dt = params_.ocp.dt_s;
   auto& R = ref_;
   const planner::Trajectory& tr = planned_.full;
   if (hold_only_ || tr.empty()) {
-    R = Reference::hover_at(hold_W_, N);
+    hold_reference();
     return;
   }
   // Off the reference by more than the replan distance, or the trajectory over with
@@ -95,7 +105,7 @@ void NmpcController::trajectory_reference(double t_s, const models::State& x) {
     ++replans_;
     plan_trajectory(t_s, x);
     if (hold_only_ || planned_.full.empty()) {
-      R = Reference::hover_at(hold_W_, N);
+      hold_reference();
       return;
     }
   }

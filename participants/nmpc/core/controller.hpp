@@ -48,6 +48,7 @@ class NmpcController : public control::Controller {
   // vehicle holds where it is when the mission cannot be flown), and fills ref_ from it.
   void plan_trajectory(double t_s, const models::State& x);
   void trajectory_reference(double t_s, const models::State& x);
+  void hold_reference();  // every node at hold_W_, no trajectory terms
   models::Input fallback(double t_s, const std::string& why);
   models::Input safety_net(const models::Input& u);
   void update_path();
