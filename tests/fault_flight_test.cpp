@@ -61,6 +61,8 @@ TEST(FaultFlight, GivenNoFaultsWhenAutopilotFliesThroughTheGateThenNothingIsVeto
   print("autopilot, no faults", 0, r);
   EXPECT_TRUE(r.completed);
   EXPECT_EQ(r.vetoes, 0u);
+  EXPECT_LT(r.first_veto_s, 0.0);  // none: no first veto either
+  EXPECT_TRUE(r.first_veto_reasons.empty());
   EXPECT_EQ(r.controller_stalls + r.monitor_stalls, 0);
   EXPECT_EQ(r.collisions, 0);
   EXPECT_GT(r.proposals, 1000u);
@@ -78,6 +80,11 @@ TEST(FaultFlight, GivenLoadedMachineFaultsWhenAutopilotFliesThenStallsAreVetoedA
     EXPECT_EQ(r.collisions, 0) << "seed " << seed;
     EXPECT_EQ(r.keep_out_entries, 0) << "seed " << seed;
     EXPECT_GT(r.controller_stalls, 10) << "seed " << seed;
+    // The first veto is named: a time within the flight, its reasons, the state then.
+    EXPECT_GE(r.first_veto_s, 0.0) << "seed " << seed;
+    EXPECT_LE(r.first_veto_s, r.flight_s) << "seed " << seed;
+    EXPECT_FALSE(r.first_veto_reasons.empty()) << "seed " << seed;
+    EXPECT_GT(r.first_veto_x.segment<4>(6).norm(), 0.5) << "seed " << seed;  // a real state (a quaternion)
     EXPECT_GT(r.monitor_stalls, 5) << "seed " << seed;
     EXPECT_GT(r.veto_reasons.count("PROPOSAL_STALE"), 0u) << "seed " << seed;
     EXPECT_EQ(r.motor_cuts, 0) << "seed " << seed;  // stalls stay under the simulator's command timeout

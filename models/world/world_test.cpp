@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -57,6 +58,28 @@ TEST(World, GivenSegmentWhenPassingBesideOrOverThenKeepOutAsItsMarginSays) {
   // over the top: both ends at or above top + margin
   EXPECT_FALSE(segment_in_keep_out(kStand, {0.0, 0.0, 1.85}, {2.0, 0.0, 1.9}, kVehicle, 0.05));
   EXPECT_TRUE(segment_in_keep_out(kStand, {0.0, 0.0, 1.84}, {2.0, 0.0, 1.9}, kVehicle, 0.05));
+}
+
+// The bound against the profile it bounds, integrated finely: hold, jerk ramp, constant
+// deceleration, from slow (stops within the ramp) to fast.
+TEST(World, GivenBrakeModelThenStopDistanceBoundsTheJerkLimitedStopAndIsTightAtSpeed) {
+  const BrakeModel b;  // 10 m/s², 40 m/s³, 0.05 s
+  EXPECT_DOUBLE_EQ(b.lead_s(), 0.05 + 10.0 / 80.0);
+  EXPECT_DOUBLE_EQ(b.stop_distance_m(0.0), 0.0);
+  for (double v0 : {0.1, 0.5, 1.0, 2.0, 4.0, 6.0}) {
+    double v = v0, x = 0.0, t = 0.0;
+    const double dt = 1e-6;
+    while (v > 0.0) {
+      const double a = t < b.reaction_s ? 0.0 : std::min(b.accel_mps2, b.jerk_mps3 * (t - b.reaction_s));
+      x += v * dt;
+      v -= a * dt;
+      t += dt;
+    }
+    EXPECT_GE(b.stop_distance_m(v0), x - 1e-5) << v0;
+    if (v0 >= b.accel_mps2 * b.accel_mps2 / (2 * b.jerk_mps3)) {  // the ramp completes: less by a³/(24 j²)
+      EXPECT_NEAR(b.stop_distance_m(v0) - x, std::pow(b.accel_mps2, 3) / (24 * b.jerk_mps3 * b.jerk_mps3), 1e-4) << v0;
+    }
+  }
 }
 
 TEST(World, GivenConfigCornersThenArenaBoxHoldsThem) {

@@ -69,6 +69,10 @@ nlohmann::json fly(const Scene& scene, const std::string& name, const Options& o
   r["keep_out_entries"] = g.keep_out_entries;
   r["vetoes"] = g.vetoes;
   r["veto_reasons"] = g.veto_reasons;
+  r["first_veto_s"] = g.first_veto_s;
+  r["first_veto_reasons"] = g.first_veto_reasons;
+  r["first_veto_p_m"] = {g.first_veto_x[0], g.first_veto_x[1], g.first_veto_x[2]};
+  r["first_veto_v_mps"] = {g.first_veto_x[3], g.first_veto_x[4], g.first_veto_x[5]};
   r["brake_episodes"] = g.brake_episodes;
   r["max_brake_climb_m"] = g.max_brake_climb_m;
   r["max_z_m"] = g.max_z_m;

@@ -41,7 +41,8 @@ nlohmann::json plan_json(const std::string& scene, const planner::PlanResult& r,
   j["params"] = {{"thrust_margin", pp.thrust_margin},       {"keep_out_margin_m", pp.keep_out_margin_m},
                  {"arena_margin_m", pp.arena_margin_m},     {"pass_tolerance_m", pp.pass_tolerance_m},
                  {"tilt_max_deg", pp.tilt_max_deg},         {"nodes_per_leg", pp.nodes_per_leg},
-                 {"brake_to_stop", pp.brake_to_stop},       {"order", pp.order}};
+                 {"brake_to_stop", pp.brake_to_stop},       {"order", pp.order},
+                 {"stoppable", pp.stoppable}};
   return j;
 }
 
@@ -65,7 +66,7 @@ void add_plan_command(CLI::App& app, Context& ctx) {
     std::string scene, config, vehicle, csv, order;
     double thrust_margin = -1, keep_out_margin = -1, tolerance = -1, tilt = -1;
     int nodes = 0;
-    bool limit = false, no_brake = false, json = false;
+    bool limit = false, no_brake = false, stoppable = false, json = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* c = app.add_subcommand("plan", "the time-optimal trajectory through a scene's targets (full model)");
@@ -80,6 +81,7 @@ void add_plan_command(CLI::App& app, Context& ctx) {
   c->add_option("--nodes", a->nodes, "RK4 intervals per leg")->check(CLI::Range(4, 400));
   c->add_option("--order", a->order, "given or fastest")->check(CLI::IsMember({"given", "fastest"}));
   c->add_flag("--no-brake", a->no_brake, "no brake leg after the last target");
+  c->add_flag("--stoppable", a->stoppable, "the monitor's brake stops the vehicle inside the fence from every node");
   c->add_option("--csv", a->csv, "write the full trajectory here");
   c->add_flag("--json", a->json, "one JSON object on stdout");
   c->callback([&ctx, a] {
@@ -97,6 +99,7 @@ void add_plan_command(CLI::App& app, Context& ctx) {
       if (a->nodes > 0) pp.nodes_per_leg = a->nodes;
       if (!a->order.empty()) pp.order = a->order;
       if (a->no_brake) pp.brake_to_stop = false;
+      if (a->stoppable) pp.stoppable = true;
       const planner::PlanResult r = planner::plan(planner::problem_from_scene(scene), pp, vp);
       if (!a->csv.empty() && !r.full.empty()) write_csv(a->csv, r.full);
       if (a->json) {

@@ -232,17 +232,37 @@ class Sparse {
   double* values_ = nullptr;
 };
 
+// The stopping point of one node, per horizontal axis: g_k = p_k + v_k·(lead + s/(2a)),
+// s = |v_xy| (smoothed at rest), its velocity Jacobian and Hessians.
+struct StopPoint {
+  double g[2], J[2][2], H[2][2][2];
+  StopPoint(const double* x, double a, double lead) {
+    const double v[2] = {x[3], x[4]};
+    const double s = std::sqrt(v[0] * v[0] + v[1] * v[1] + 1e-6);
+    const double c = lead + s / (2 * a);
+    for (int k = 0; k < 2; ++k) {
+      g[k] = x[k] + v[k] * c;
+      for (int j = 0; j < 2; ++j) {
+        J[k][j] = (k == j ? c : 0.0) + v[k] * v[j] / (2 * a * s);
+        for (int i = 0; i < 2; ++i)
+          H[k][i][j] = ((k == j ? v[i] : 0.0) + (k == i ? v[j] : 0.0) + (i == j ? v[k] : 0.0)) / (2 * a * s) -
+                       v[k] * v[i] * v[j] / (2 * a * s * s * s);
+      }
+    }
+  }
+};
+
 class MinTimeNlp final : public Ipopt::TNLP {
  public:
   MinTimeNlp(const LegModel& m, const LegSetup& s)
       : m_(m), s_(s), nx_(m.nx()), nu_(m.nu()), nst_(m.n_stage()),
         L_(static_cast<int>(s.leg_targets.size()) + (s.brake ? 1 : 0)), Lt_(static_cast<int>(s.leg_targets.size())),
-        N_(L_ * s.M), nobs_(static_cast<int>(s.keep_outs.size())) {
+        N_(L_ * s.M), nobs_(static_cast<int>(s.keep_outs.size())), nstop_(s.stoppable ? 2 : 0) {
     if (static_cast<int>(s.T_guess.size()) != L_ || static_cast<int>(s.x_guess.size()) != N_ + 1 ||
         static_cast<int>(s.u_guess.size()) != N_)
       throw std::invalid_argument("planner: the initial guess does not match the legs");
     n_ = L_ + N_ * (nx_ + nu_) + nx_;
-    m_rows_ = N_ * nx_ + Lt_ + N_ * nobs_ + N_ * nst_;
+    m_rows_ = N_ * nx_ + Lt_ + N_ * nobs_ + N_ * nst_ + N_ * nstop_;
     z0_.resize(n_);
     for (int i = 0; i < L_; ++i) z0_[i] = s.T_guess[static_cast<std::size_t>(i)];
     for (int n = 0; n <= N_; ++n) {
@@ -300,6 +320,8 @@ class MinTimeNlp final : public Ipopt::TNLP {
     m_.stage_bounds(clo, chi);
     for (int n = 0; n < N_; ++n)
       for (int k = 0; k < nst_; ++k, ++r) gl[r] = clo(k), gu[r] = chi(k);
+    for (int n = 1; n <= N_; ++n)
+      for (int k = 0; k < nstop_; ++k, ++r) gl[r] = s_.stop_lo(k), gu[r] = s_.stop_hi(k);
     return true;
   }
 
@@ -357,6 +379,11 @@ class MinTimeNlp final : public Ipopt::TNLP {
       m_.stage(Eigen::Map<const VectorXd>(z + ui(n), nu_), c, J);
       for (int k = 0; k < nst_; ++k, ++r) g[r] = c(k);
     }
+    if (nstop_ > 0)
+      for (int n = 1; n <= N_; ++n) {
+        const StopPoint sp(z + xi(n), s_.stop_accel_mps2, s_.stop_lead_s);
+        for (int k = 0; k < 2; ++k, ++r) g[r] = sp.g[k];
+      }
     return true;
   }
 
@@ -448,6 +475,14 @@ class MinTimeNlp final : public Ipopt::TNLP {
       for (int k = 0; k < nst_; ++k, ++r)
         for (int j = 0; j < nu_; ++j) jac_.add(r, ui(n) + j, J(k, j));
     }
+    if (nstop_ > 0)
+      for (int n = 1; n <= N_; ++n) {
+        const StopPoint sp(z + xi(n), s_.stop_accel_mps2, s_.stop_lead_s);
+        for (int k = 0; k < 2; ++k, ++r) {
+          jac_.add(r, xi(n) + k, 1.0);
+          for (int j = 0; j < 2; ++j) jac_.add(r, xi(n) + 3 + j, sp.J[k][j]);
+        }
+      }
   }
 
   void hessian_walk(const Ipopt::Number* z, double sigma, const Ipopt::Number* lambda) {
@@ -488,11 +523,20 @@ class MinTimeNlp final : public Ipopt::TNLP {
         hess_.add_lower(xi(n), xi(n), 2 * l);
         hess_.add_lower(xi(n) + 1, xi(n) + 1, 2 * l);
       }
+    const int stop_rows = stage_rows + N_ * nst_;
+    if (nstop_ > 0)
+      for (int n = 1; n <= N_; ++n) {
+        const StopPoint sp(z + xi(n), s_.stop_accel_mps2, s_.stop_lead_s);
+        const double* l = lambda + stop_rows + (n - 1) * 2;
+        for (int i = 0; i < 2; ++i)
+          for (int j = 0; j <= i; ++j)
+            hess_.add_lower(xi(n) + 3 + i, xi(n) + 3 + j, l[0] * sp.H[0][i][j] + l[1] * sp.H[1][i][j]);
+      }
   }
 
   const LegModel& m_;
   const LegSetup& s_;
-  int nx_, nu_, nst_, L_, Lt_, N_, nobs_;
+  int nx_, nu_, nst_, L_, Lt_, N_, nobs_, nstop_;
   int n_ = 0, m_rows_ = 0;
   VectorXd z0_;
   Sparse jac_, hess_;

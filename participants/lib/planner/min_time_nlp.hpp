@@ -59,6 +59,12 @@ struct LegSetup {
   double pass_tolerance_m = 0.1;
   std::vector<KeepOut> keep_outs;
   Eigen::Vector3d box_lo{-1e3, -1e3, -1e3}, box_hi{1e3, 1e3, 1e3};  // position box of nodes 1..N
+  // Stoppable nodes: p_k + v_k·(lead + s/(2a)),
+  // s = |v_xy|, inside [stop_lo, stop_hi] for k = x, y on nodes 1..N. Positions at x[0..2]
+  // and velocities at x[3..5] in both models.
+  bool stoppable = false;
+  double stop_accel_mps2 = 10.0, stop_lead_s = 0.3;
+  Eigen::Vector2d stop_lo{-1e3, -1e3}, stop_hi{1e3, 1e3};
   Eigen::VectorXd x0;
   double T_min_s = 0.02, T_max_s = 30.0;
   std::vector<double> T_guess;               // L leg times

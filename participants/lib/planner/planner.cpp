@@ -49,6 +49,15 @@ LegSetup base_setup(const Problem& p, const std::vector<int>& order, const Plann
   for (const auto& o : p.obstacles)
     s.keep_outs.push_back({o.x_m, o.y_m, world::keep_out_radius_m(o, vp.radius_m, pp.keep_out_margin_m)});
   position_box(p, pp, vp, s.box_lo, s.box_hi);
+  if (pp.stoppable) {
+    const world::BrakeModel brake{pp.stop_accel_mps2, pp.stop_jerk_mps3, pp.stop_reaction_s};
+    s.stoppable = true;
+    s.stop_accel_mps2 = brake.accel_mps2;
+    s.stop_lead_s = brake.lead_s();
+    const double inset = vp.radius_m + pp.stop_margin_m;
+    s.stop_lo = p.arena.min_W.head<2>() + Eigen::Vector2d::Constant(inset);
+    s.stop_hi = p.arena.max_W.head<2>() - Eigen::Vector2d::Constant(inset);
+  }
   s.max_iter = pp.max_iter;
   s.max_cpu_time_s = pp.max_cpu_time_s;
   s.tol = pp.tol;

@@ -19,6 +19,8 @@
 //        the arena box shrunk by the vehicle radius + arena_margin_m, z >= min_altitude_m,
 //        |q_x|, |q_y| <= sin(tilt/2), body rates, |v| per axis,
 //        motor forces in [min, thrust_margin·max];
+//   optionally (stoppable) p_xy + v_xy·(lead + |v_xy|/(2a)) inside the arena less the vehicle
+//   radius and stop_margin_m on every node (the monitor's brake, world::BrakeModel);
 //   optionally (brake_to_stop) a last leg after the last target ending at rest, level, inside
 //   the same constraints: the trajectory then always ends in a state the vehicle can hold.
 //   The point-mass problem is the same with p'' = a, ||a + g e_z|| <= thrust_margin·4·u_max/m
@@ -55,6 +57,15 @@ struct PlannerParams {
   double velocity_max_mps = 10.0;  // [m/s] per axis
   double min_altitude_m = 0.25;    // [m] (a start below it lowers the bound to the start's height)
   bool brake_to_stop = true;       // append a leg that ends at rest after the last target
+  // Stoppable: on every node the monitor's brake (world::BrakeModel) stops the vehicle
+  // inside the arena less the vehicle radius and stop_margin_m, per horizontal axis:
+  // p + v·(lead + |v|/(2a)) in the box. So a nominal plan never asks the monitor for a
+  // brake it cannot make (GEOFENCE vetoes).
+  bool stoppable = false;
+  double stop_accel_mps2 = world::BrakeModel{}.accel_mps2;  // [m/s²]
+  double stop_jerk_mps3 = world::BrakeModel{}.jerk_mps3;    // [m/s³]
+  double stop_reaction_s = world::BrakeModel{}.reaction_s;  // [s]
+  double stop_margin_m = 0.05;                              // [m]
   double brake_weight = 0.1;       // [-] weight of the brake leg's time in the cost
   double smoothing = 1e-3;         // [s] weight of Σ ||u_{n+1} − u_n||² / u_scale² (regularises bang-bang arcs)
   std::string order = "given";     // "given" or "fastest"
@@ -82,6 +93,11 @@ struct PlannerParams {
     v("velocity_max_mps", velocity_max_mps, greater_than(0.0));
     v("min_altitude_m", min_altitude_m, at_least(0.0));
     v("brake_to_stop", brake_to_stop);
+    v("stoppable", stoppable);
+    v("stop_accel_mps2", stop_accel_mps2, greater_than(0.0));
+    v("stop_jerk_mps3", stop_jerk_mps3, greater_than(0.0));
+    v("stop_reaction_s", stop_reaction_s, at_least(0.0));
+    v("stop_margin_m", stop_margin_m, at_least(0.0));
     v("brake_weight", brake_weight, at_least(0.0));
     v("smoothing", smoothing, at_least(0.0));
     v("order", order, one_of({"given", "fastest"}));

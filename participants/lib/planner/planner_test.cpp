@@ -86,6 +86,37 @@ TEST(Planner, GivenTheFlightSettings_WhenScene1IsPlanned_ThenEveryConstraintHold
   EXPECT_GT(r.point_mass_s, 0.0);
 }
 
+TEST(Planner, GivenStoppable_WhenScene1IsPlanned_ThenTheBrakeStopsInsideTheFenceFromEveryNodeAndItCostsTime) {
+  const models::VehicleParams vp;
+  PlannerParams pp;
+  pp.stoppable = true;
+  const Problem p = scene_problem("scene1.yaml");
+  const PlanResult r = plan(p, pp, vp);
+  ASSERT_TRUE(r.ok()) << r.reason;
+  expect_feasible(p, r, pp, vp);
+  const world::BrakeModel brake{pp.stop_accel_mps2, pp.stop_jerk_mps3, pp.stop_reaction_s};
+  const double inset = vp.radius_m + pp.stop_margin_m;
+  double fastest = 0.0;
+  for (const auto& x : r.full.x) {
+    const Eigen::Vector2d v = x.segment<2>(models::kV);
+    const double s = v.norm();
+    fastest = std::max(fastest, s);
+    // Straight along the velocity for the bound's distance: inside the fence less the inset.
+    const Eigen::Vector2d dir = s > 1e-9 ? Eigen::Vector2d(v / s) : Eigen::Vector2d::Zero();
+    const Eigen::Vector2d stop = x.head<2>() + dir * brake.stop_distance_m(s);
+    for (int k = 0; k < 2; ++k) {
+      EXPECT_GE(stop(k), p.arena.min_W(k) + inset - 2e-3);
+      EXPECT_LE(stop(k), p.arena.max_W(k) - inset + 2e-3);
+    }
+  }
+  EXPECT_GT(fastest, 2.0);  // it still flies fast where there is room
+  PlannerParams free = pp;
+  free.stoppable = false;
+  const PlanResult unconstrained = plan(p, free, vp);
+  ASSERT_TRUE(unconstrained.ok());
+  EXPECT_GT(r.planned_s, unconstrained.planned_s);
+}
+
 TEST(Planner, GivenOneStraightLevelLeg_ThenTheTimeIsNearThePointMassBangBangTime) {
   const models::VehicleParams vp;
   PlannerParams pp = physical_limit_params();

@@ -82,7 +82,10 @@ NmpcParams fast_preset() {
   p.ocp.terminal_factor = 2.0;
   p.ocp.obstacle_gain = 0.0;
   p.planner.keep_out_margin_m = 0.15;
-  p.planner.pass_tolerance_m = 0.05;  // tracking error up to 0.10 m still passes within the 0.15 m acceptance
+  p.planner.pass_tolerance_m = 0.05;
+  // Not stoppable (PlannerParams::stoppable): the monitor's fallback is not the ideal brake
+  // the constraint bounds (it takes ~0.5 s to take back a 60° tilt), so the constraint costs
+  // 25-40 % of the time and the monitor still vetoes (see issue 18's note).  // tracking error up to 0.10 m still passes within the 0.15 m acceptance
   return p;
 }
 

@@ -158,7 +158,14 @@ GatedResult fly_gated(control::Controller& controller, const control::Mission& m
         const TickOutput out = monitor.tick(t);
         plant_cmd = out.u_N;
         plant_cmd_t = t;
-        if (!out.from_proposal && out.reasons != 0) ++r.veto_reasons[reason_text(out.reasons)];
+        if (!out.from_proposal && out.reasons != 0) {
+          ++r.veto_reasons[reason_text(out.reasons)];
+          if (r.first_veto_s < 0) {
+            r.first_veto_s = t;
+            r.first_veto_reasons = reason_text(out.reasons);
+            r.first_veto_x = x;
+          }
+        }
         if (out.source.rfind("fallback", 0) == 0) ++r.fallback_ticks;
         if (out.state == MonitorState::kBrake && prev_state == MonitorState::kPass) {
           ++r.brake_episodes;

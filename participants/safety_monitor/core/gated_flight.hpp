@@ -83,6 +83,11 @@ struct GatedResult {
   int controller_stalls = 0;
   int monitor_stalls = 0;
   std::map<std::string, int> veto_reasons;  // reason text -> vetoed ticks
+  // The first veto (what to look at first when a controller draws vetoes): plant time,
+  // reasons and the true state then; t < 0 when there was none.
+  double first_veto_s = -1.0;
+  std::string first_veto_reasons;
+  models::State first_veto_x = models::State::Zero();
 };
 
 // Flies `controller` through a monitor with safety params `sp` (geofence, obstacles from

@@ -5,6 +5,7 @@
 #include <array>
 
 #include "participants/autopilot/core/pilot.hpp"
+#include "models/world/world.hpp"
 #include "participants/common/config.hpp"
 
 namespace vlrr::safety {
@@ -40,7 +41,7 @@ struct SafetyParams {
   // (a strict rule that fits hover-like commands only: an NMPC's first input held 0.5 s
   // flips the vehicle).
   double rollout_horizon_s = 1.0;  // [s] total rollout from the odometry state
-  double rollout_hold_s = 0.05;    // [s] the proposal is held this long (then recovery): proposal_timeout_s,
+  double rollout_hold_s = world::BrakeModel{}.reaction_s;  // [s] 0.05, the proposal is held this long (then recovery): proposal_timeout_s,
                                    //     the longest the monitor passes one proposal on
   bool rollout_recovery = true;
   double rollout_dt_s = 0.01;      // [s] RK4 step of the rollout, and the fallback's control period in it (100 Hz,
@@ -56,8 +57,10 @@ struct SafetyParams {
                                     //     controller dead): a starved controller resumes as soon as it is
                                     //     fresh and its rollout is clear, instead of braking 0.3 s per stall
   // fallback: brake to a hover at a safe point
-  double brake_acc_mps2 = 10.0;   // [m/s²] emergency braking (PX4's position mode: MPC_ACC_HOR_MAX 5)
-  double brake_jerk_mps3 = 40.0;  // [m/s³] much harder than MPC_JERK_MAX (8): a veto is an emergency
+  // emergency braking (PX4's position mode: MPC_ACC_HOR_MAX 5); the planner's stopping
+  // constraint reads the same defaults (world::BrakeModel)
+  double brake_acc_mps2 = world::BrakeModel{}.accel_mps2;  // [m/s²] 10
+  double brake_jerk_mps3 = world::BrakeModel{}.jerk_mps3;  // [m/s³] 40, much harder than MPC_JERK_MAX (8): a veto is an emergency
   double safe_point_margin_m = 0.15;  // [m] the hold point is pushed this far outside a keep-out it is in or near
   double geofence_inset_m = 0.10;     // [m] the hold point stays this far (plus the vehicle radius) inside the fence
   double on_floor_height_m = 0.05;    // [m] at most this above the geofence floor and slow: on the floor
