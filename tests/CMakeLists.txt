@@ -14,7 +14,7 @@ vlrr_add_test(test_layering SOURCES layering_test.cpp DEPS vlrr_test_support)
 
 vlrr_add_test(test_dds_types SOURCES dds_types_test.cpp DEPS vlrr_dds vlrr_test_support)
 # In-process flights through the safety monitor with a loaded machine's faults injected.
-vlrr_add_test(test_fault_flight SOURCES fault_flight_test.cpp DEPS vlrr_safety vlrr_nmpc vlrr_test_support
+vlrr_add_test(test_fault_flight SOURCES fault_flight_test.cpp DEPS vlrr_safety vlrr_autopilot vlrr_nmpc vlrr_test_support
               TIMEOUT 300)
 vlrr_add_test(test_dds_process SOURCES dds_process_test.cpp DEPS vlrr_dds vlrr_test_support TIMEOUT 300)
 target_compile_definitions(test_dds_process PRIVATE VLRR_DDS_PEER="$<TARGET_FILE:vlrr_dds_peer>")

@@ -1,12 +1,12 @@
 # safety_monitor/: the gate between controller and motors. core/ holds the rules and the
-# state machine with its fallback (the autopilot library's built-in controller); no DDS.
+# state machine with its fallback (the built-in controller of participants/lib/cascade); no DDS.
 
 vlrr_add_library(vlrr_safety
   SOURCES
     core/rules.cpp
     core/monitor.cpp
     core/gated_flight.cpp
-  DEPS vlrr_autopilot vlrr_control vlrr_models)
+  DEPS vlrr_cascade vlrr_control vlrr_models)
 
 vlrr_add_test(test_safety
   SOURCES
@@ -14,7 +14,7 @@ vlrr_add_test(test_safety
     core/monitor_test.cpp
     core/property_test.cpp
     core/closed_loop_test.cpp
-  DEPS vlrr_safety)
+  DEPS vlrr_safety vlrr_autopilot)  # the closed-loop tests fly the autopilot baseline through the monitor
 
 # The participant.
 vlrr_add_participant(safety-monitor SOURCES main.cpp node.cpp DEPS vlrr_safety vlrr_convert vlrr_dds)

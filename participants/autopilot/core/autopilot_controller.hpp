@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "models/params.hpp"
-#include "participants/autopilot/core/pilot.hpp"
+#include "participants/lib/cascade/pilot.hpp"
 #include "participants/autopilot/core/planner.hpp"
 #include "participants/common/control.hpp"
 

@@ -21,10 +21,24 @@
 
 #include <vector>
 
-#include "participants/autopilot/core/params.hpp"
+#include "participants/common/config.hpp"
 #include "participants/common/control.hpp"
 
 namespace vlrr::autopilot {
+
+// The ground-station planner: detour waypoints on circumscribed polygons of the keep-outs.
+struct PlannerParams {
+  double margin_m = 0.20;   // [m] keep-out = obstacle radius + vehicle radius + this
+  int polygon_sides = 8;    // sides of the polygon circumscribing each keep-out circle
+  double arena_inset_m = 0.05;  // [m] detour points stay this far (plus the vehicle radius) inside the arena
+  template <class V>
+  void visit(V& v) {
+    v("margin_m", margin_m, at_least(0.0));
+    v("polygon_sides", polygon_sides, in_range(4, 64));
+    v("arena_inset_m", arena_inset_m, at_least(0.0));
+  }
+};
+
 
 struct KeepOutCircle {
   Eigen::Vector2d c_W = Eigen::Vector2d::Zero();  // [m] centre

@@ -35,8 +35,8 @@
 #include <string>
 #include <vector>
 
-#include "participants/autopilot/core/cascade.hpp"
-#include "participants/autopilot/core/pilot.hpp"
+#include "participants/lib/cascade/cascade.hpp"
+#include "participants/lib/cascade/pilot.hpp"
 #include "participants/safety_monitor/core/rules.hpp"
 
 namespace vlrr::safety {

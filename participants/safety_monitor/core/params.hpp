@@ -4,7 +4,7 @@
 
 #include <array>
 
-#include "participants/autopilot/core/pilot.hpp"
+#include "participants/lib/cascade/pilot.hpp"
 #include "models/world/world.hpp"
 #include "participants/common/config.hpp"
 

@@ -27,7 +27,7 @@
 
 #include "models/params.hpp"
 #include "models/quadrotor.hpp"
-#include "participants/autopilot/core/pilot.hpp"
+#include "participants/lib/cascade/pilot.hpp"
 #include "participants/common/control.hpp"
 #include "participants/safety_monitor/core/params.hpp"
 

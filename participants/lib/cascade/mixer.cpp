@@ -1,4 +1,4 @@
-#include "participants/autopilot/core/mixer.hpp"
+#include "participants/lib/cascade/mixer.hpp"
 
 #include <Eigen/LU>
 

@@ -1,5 +1,5 @@
 // The cascade and the flight modes against the simulator plant (drag, motor lag, noise).
-#include "participants/autopilot/core/cascade.hpp"
+#include "participants/lib/cascade/cascade.hpp"
 
 #include <gtest/gtest.h>
 
@@ -7,7 +7,7 @@
 #include <limits>
 
 #include "models/plant.hpp"
-#include "participants/autopilot/core/pilot.hpp"
+#include "participants/lib/cascade/pilot.hpp"
 
 namespace vlrr::autopilot {
 namespace {

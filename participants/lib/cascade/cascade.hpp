@@ -26,8 +26,8 @@
 
 #include "models/params.hpp"
 #include "models/quadrotor.hpp"
-#include "participants/autopilot/core/mixer.hpp"
-#include "participants/autopilot/core/params.hpp"
+#include "participants/lib/cascade/mixer.hpp"
+#include "participants/lib/cascade/params.hpp"
 
 namespace vlrr::autopilot {
 

@@ -29,9 +29,9 @@
 
 #include "models/params.hpp"
 #include "models/quadrotor.hpp"
-#include "participants/autopilot/core/cascade.hpp"
-#include "participants/autopilot/core/params.hpp"
-#include "participants/autopilot/core/trajectory.hpp"
+#include "participants/lib/cascade/cascade.hpp"
+#include "participants/lib/cascade/params.hpp"
+#include "participants/lib/cascade/trajectory.hpp"
 #include "participants/common/control.hpp"
 
 namespace vlrr::autopilot {

@@ -1,5 +1,5 @@
 // Jerk-limited rest-to-rest legs: limits hold, the leg ends at rest at its end point.
-#include "participants/autopilot/core/trajectory.hpp"
+#include "participants/lib/cascade/trajectory.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "participants/autopilot/core/cascade.hpp"
+#include "participants/lib/cascade/cascade.hpp"
 
 #include <algorithm>
 #include <cmath>

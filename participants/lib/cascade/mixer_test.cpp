@@ -1,5 +1,5 @@
 // The mixer inverts the paper's torque matrix and saturates roll/pitch > thrust > yaw.
-#include "participants/autopilot/core/mixer.hpp"
+#include "participants/lib/cascade/mixer.hpp"
 
 #include <gtest/gtest.h>
 

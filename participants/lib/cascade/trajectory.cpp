@@ -1,4 +1,4 @@
-#include "participants/autopilot/core/trajectory.hpp"
+#include "participants/lib/cascade/trajectory.hpp"
 
 #include <algorithm>
 #include <cmath>

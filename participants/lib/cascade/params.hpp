@@ -1,5 +1,6 @@
 // Parameters of the built-in stabilising controller (the PX4-style cascade), its
-// straight-leg trajectory generator, its landing and its visibility planner.
+// straight-leg trajectory generator and its landing (the autopilot's visibility planner
+// has its own, in participants/autopilot/core/planner.hpp).
 //
 // Every default names where it comes from: a PX4 multicopter parameter (mc_pos_control /
 // mc_att_control / mc_rate_control module.yaml, PX4 v1.14 defaults) or, where PX4's value
@@ -143,19 +144,6 @@ struct LandParams {
     v("landed_height_m", landed_height_m, greater_than(0.0));
     v("landed_speed_mps", landed_speed_mps, greater_than(0.0));
     v("landed_time_s", landed_time_s, at_least(0.0));
-  }
-};
-
-// The ground-station planner: detour waypoints on circumscribed polygons of the keep-outs.
-struct PlannerParams {
-  double margin_m = 0.20;   // [m] keep-out = obstacle radius + vehicle radius + this
-  int polygon_sides = 8;    // sides of the polygon circumscribing each keep-out circle
-  double arena_inset_m = 0.05;  // [m] detour points stay this far (plus the vehicle radius) inside the arena
-  template <class V>
-  void visit(V& v) {
-    v("margin_m", margin_m, at_least(0.0));
-    v("polygon_sides", polygon_sides, in_range(4, 64));
-    v("arena_inset_m", arena_inset_m, at_least(0.0));
   }
 };
 

@@ -13,7 +13,7 @@
 
 #include <array>
 
-#include "participants/autopilot/core/params.hpp"
+#include "participants/lib/cascade/params.hpp"
 
 namespace vlrr::autopilot {
 

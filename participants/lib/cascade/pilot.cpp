@@ -1,4 +1,4 @@
-#include "participants/autopilot/core/pilot.hpp"
+#include "participants/lib/cascade/pilot.hpp"
 
 #include <algorithm>
 #include <cmath>
