@@ -9,6 +9,7 @@
 #include <dirent.h>
 
 #include <cstdlib>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -135,7 +136,8 @@ TEST(MissionEndToEnd, GivenSceneOneWhenNmpcFliesThenEveryTargetReachedSafely) {
 // GIVEN scene files WHEN `vlrr plan` plans them THEN the limit, the JSON keys, and clear
 // errors for a mission that cannot be flown (exit 1) and for a bad scene file (exit 2).
 TEST(PlanCommand, GivenScenesWhenPlannedThenLimitJsonAndClearErrors) {
-  Process limit({"vlrr", "plan", "--scene", testing::source_dir() + "/scenes/scene2.yaml", "--limit", "--json"});
+  Process limit(
+      {"vlrr", "plan", "--scene", testing::source_dir() + "/scenes/scene2.yaml", "--limit", "--certify", "--json"});
   ASSERT_TRUE(limit.wait(120.0));
   ASSERT_EQ(limit.exit_code(), 0) << limit.err();
   const auto j = nlohmann::json::parse(limit.out());
@@ -144,6 +146,15 @@ TEST(PlanCommand, GivenScenesWhenPlannedThenLimitJsonAndClearErrors) {
   EXPECT_EQ(j.at("order").size(), 4u);
   for (const char* k : {"point_mass_s", "point_mass_solve_ms", "full_solve_ms", "pass_t_s", "leg_s", "params"})
     EXPECT_TRUE(j.contains(k)) << k;
+  // --certify: the monitor's rollout rule at every 10 ms of the plan. The limit flies with
+  // no margin at full thrust, so the monitor refuses part of it, and says where and why.
+  const auto& c = j.at("certification");
+  EXPECT_EQ(c.value("samples", 0), static_cast<int>(std::floor(j.value("duration_s", 0.0) / 0.01 + 1e-9)) + 1);
+  EXPECT_LT(c.value("certified", -1), c.value("samples", 0));
+  EXPECT_NEAR(c.value("fraction", -1.0), c.value("certified", 0) / static_cast<double>(c.value("samples", 1)), 1e-12);
+  EXPECT_GE(c.value("first_refusal_s", -1.0), 0.0);
+  EXPECT_FALSE(c.value("first_refusal_reasons", std::string()).empty());
+  EXPECT_FALSE(c.at("refused_s").empty());
 
   const std::string dir = out_dir("plan");
   fs::create_directories(dir);

@@ -28,7 +28,7 @@
 #include "participants/common/topics.hpp"
 #include "participants/perception/core/camera.hpp"
 #include "participants/perception/core/render.hpp"
-#include "participants/safety_monitor/core/params.hpp"
+#include "participants/lib/safety/params.hpp"
 #include "vlrr_msgs/msg/MissionRequestPubSubTypes.h"
 
 #ifndef VLRR_SOURCE_DIR

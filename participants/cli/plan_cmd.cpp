@@ -4,9 +4,14 @@
 // order and both solve times; with --json one JSON object (keys below); with --csv the full
 // trajectory (t, state, inputs). `--limit` sets the physical limit's settings (thrust margin
 // 1, keep-out = obstacle + vehicle radius, 0.15 m, no arena margin, no brake leg); options
-// given with it override them. Exit code 0 planned, 1 the mission cannot be flown (the
+// given with it override them. `--certify` also asks the safety monitor's rollout rule, every
+// 10 ms of the plan, whether it would pass the planned input from the planned state (the
+// scene's arena as the geofence, the rest from --config's 'safety' section; JSON key
+// "certification"). Exit code 0 planned, 1 the mission cannot be flown (the
 // status names the target and why), 2 bad input (scene, config, option).
+#include <cmath>
 #include <fstream>
+#include <optional>
 #include <iomanip>
 #include <iostream>
 
@@ -15,6 +20,7 @@
 #include "participants/cli/commands.hpp"
 #include "participants/common/scene.hpp"
 #include "participants/lib/planner/planner.hpp"
+#include "participants/lib/safety/rules.hpp"
 
 namespace vlrr::cli {
 
@@ -59,6 +65,27 @@ void write_csv(const std::string& path, const planner::Trajectory& t) {
   }
 }
 
+safety::PathCertification certify(const Scene& scene, const planner::Trajectory& t, const models::VehicleParams& vp,
+                                  safety::SafetyParams sp) {
+  sp.geofence_min_m = {scene.arena.x[0], scene.arena.y[0], scene.arena.z[0]};
+  sp.geofence_max_m = {scene.arena.x[1], scene.arena.y[1], scene.arena.z[1]};
+  safety::Rules rules(sp, vp);
+  rules.set_obstacles(scene.world_obstacles());
+  return safety::certify_plan(rules, [&t](double s) { return std::make_pair(t.state_at(s), t.input_at(s)); },
+                              t.duration_s());
+}
+
+nlohmann::json certification_json(const safety::PathCertification& c) {
+  return {{"samples", c.samples},
+          {"certified", c.certified},
+          {"fraction", c.fraction()},
+          {"first_refusal_s", c.first_refusal_s},
+          {"first_refusal_reasons", safety::reason_text(c.first_refusal_reasons)},
+          {"refusals", c.refusals},
+          {"refused_s", c.refused_s},
+          {"min_rollout_clearance_m", std::isfinite(c.min_rollout_clearance_m) ? c.min_rollout_clearance_m : -1.0}};
+}
+
 }  // namespace
 
 void add_plan_command(CLI::App& app, Context& ctx) {
@@ -66,12 +93,12 @@ void add_plan_command(CLI::App& app, Context& ctx) {
     std::string scene, config, vehicle, csv, order;
     double thrust_margin = -1, keep_out_margin = -1, tolerance = -1, tilt = -1;
     int nodes = 0;
-    bool limit = false, no_brake = false, stoppable = false, json = false;
+    bool limit = false, no_brake = false, stoppable = false, json = false, certify = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* c = app.add_subcommand("plan", "the time-optimal trajectory through a scene's targets (full model)");
   c->add_option("--scene", a->scene, "scene file (default: scenes/scene1.yaml)")->check(CLI::ExistingFile);
-  c->add_option("--config", a->config, "planner YAML (section 'planner')")->check(CLI::ExistingFile);
+  c->add_option("--config", a->config, "planner YAML (section 'planner'; --certify reads its 'safety')")->check(CLI::ExistingFile);
   c->add_option("--vehicle", a->vehicle, "vehicle YAML (section 'vehicle')")->check(CLI::ExistingFile);
   c->add_flag("--limit", a->limit, "the physical limit's settings (thrust 1, no margins, 0.15 m, no brake leg)");
   c->add_option("--thrust-margin", a->thrust_margin, "motor forces <= this x the maximum")->check(CLI::Range(0.3, 1.0));
@@ -82,6 +109,7 @@ void add_plan_command(CLI::App& app, Context& ctx) {
   c->add_option("--order", a->order, "given or fastest")->check(CLI::IsMember({"given", "fastest"}));
   c->add_flag("--no-brake", a->no_brake, "no brake leg after the last target");
   c->add_flag("--stoppable", a->stoppable, "the monitor's brake stops the vehicle inside the fence from every node");
+  c->add_flag("--certify", a->certify, "ask the safety monitor's rollout rule at every 10 ms of the plan");
   c->add_option("--csv", a->csv, "write the full trajectory here");
   c->add_flag("--json", a->json, "one JSON object on stdout");
   c->callback([&ctx, a] {
@@ -102,8 +130,15 @@ void add_plan_command(CLI::App& app, Context& ctx) {
       if (a->stoppable) pp.stoppable = true;
       const planner::PlanResult r = planner::plan(planner::problem_from_scene(scene), pp, vp);
       if (!a->csv.empty() && !r.full.empty()) write_csv(a->csv, r.full);
+      std::optional<safety::PathCertification> cert;
+      if (a->certify && r.ok())
+        cert = certify(scene, r.full, vp,
+                       a->config.empty() ? safety::SafetyParams{}
+                                         : load_config_file<safety::SafetyParams>(a->config, "safety"));
       if (a->json) {
-        std::cout << plan_json(scene.name, r, pp).dump() << std::endl;
+        nlohmann::json j = plan_json(scene.name, r, pp);
+        if (cert) j["certification"] = certification_json(*cert);
+        std::cout << j.dump() << std::endl;
       } else if (r.ok()) {
         std::cout << std::fixed << std::setprecision(3) << scene.name << ": planned " << r.planned_s
                   << " s to the last target (point mass " << r.point_mass_s << " s), order";
@@ -111,6 +146,14 @@ void add_plan_command(CLI::App& app, Context& ctx) {
         std::cout << std::setprecision(1) << "\n  solve: point mass " << r.point_mass_stats.solve_ms << " ms ("
                   << r.point_mass_stats.iterations << " it), full model " << r.full_stats.solve_ms << " ms ("
                   << r.full_stats.iterations << " it), orders " << r.order_ms << " ms\n";
+        if (cert) {
+          std::cout << std::setprecision(1) << "  monitor: certifies " << cert->certified << " of " << cert->samples
+                    << " samples (" << 100.0 * cert->fraction() << "%)";
+          if (cert->first_refusal_s >= 0)
+            std::cout << std::setprecision(2) << ", first refusal at " << cert->first_refusal_s << " s ("
+                      << safety::reason_text(cert->first_refusal_reasons) << ")";
+          std::cout << "\n";
+        }
       } else {
         std::cout << scene.name << ": " << planner::plan_status_text(r.status) << ": " << r.reason << "\n";
       }

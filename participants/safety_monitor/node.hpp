@@ -19,7 +19,7 @@
 
 #include "participants/common/node.hpp"
 #include "participants/safety_monitor/core/monitor.hpp"
-#include "participants/safety_monitor/core/params.hpp"
+#include "participants/lib/safety/params.hpp"
 #include "models/params.hpp"
 #include "vlrr_msgs/msg/MotorCommandPubSubTypes.h"
 #include "vlrr_msgs/msg/SafetyStatusPubSubTypes.h"

@@ -37,7 +37,7 @@
 
 #include "participants/lib/cascade/cascade.hpp"
 #include "participants/lib/cascade/pilot.hpp"
-#include "participants/safety_monitor/core/rules.hpp"
+#include "participants/lib/safety/rules.hpp"
 
 namespace vlrr::safety {
 

@@ -11,7 +11,7 @@
 #include <optional>
 #include <random>
 
-#include "participants/safety_monitor/core/rules.hpp"
+#include "participants/lib/safety/rules.hpp"
 
 namespace vlrr::safety {
 namespace {

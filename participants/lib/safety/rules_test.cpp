@@ -1,5 +1,5 @@
 // Each rule of the safety monitor alone.
-#include "participants/safety_monitor/core/rules.hpp"
+#include "participants/lib/safety/rules.hpp"
 
 #include <gtest/gtest.h>
 
@@ -202,6 +202,44 @@ TEST(SafetyParamsConfig, GivenYamlWhenLoadedThenNestedFallbackReadAndBadValuesRe
   EXPECT_THROW(load_config<SafetyParams>(load_yaml_string("blind_thrust_max_frac: 1.0\n", "t.yaml"), "t.yaml"),
                ConfigError);
   EXPECT_THROW(load_config<SafetyParams>(load_yaml_string("no_such_key: 1\n", "t.yaml"), "t.yaml"), ConfigError);
+}
+
+// A planned flight, judged sample by sample: a coast at constant velocity (hover thrust
+// tilted to nothing: the velocity stays) along y = 0 from x = -2 at 1 m/s, for 3 s, in
+// the fixture's world (an obstacle at x = 1, the fence at x = 2.5).
+PlanSample coast(double vx) {
+  return [vx](double t) {
+    models::State x = models::hover_state(Eigen::Vector3d(-2.0 + vx * t, 0.0, 1.0));
+    x[kV] = vx;
+    return std::make_pair(x, models::hover_input(kVp));
+  };
+}
+
+TEST(CertifyPlan, GivenAPlanThatStopsShortOfEverythingWhenCertifiedThenEverySamplePasses) {
+  Fixture f;
+  f.rules.set_obstacles({});
+  const PathCertification c = certify_plan(f.rules, coast(0.5), 2.0, 0.1);  // ends at x = -1
+  EXPECT_EQ(c.samples, 21);
+  EXPECT_EQ(c.certified, 21);
+  EXPECT_DOUBLE_EQ(c.fraction(), 1.0);
+  EXPECT_LT(c.first_refusal_s, 0.0);
+  EXPECT_TRUE(c.refused_s.empty());
+}
+
+TEST(CertifyPlan, GivenAPlanThroughAnObstacleWhenCertifiedThenTheRefusalsNameKeepOutInOneInterval) {
+  Fixture f;
+  const PathCertification c = certify_plan(f.rules, coast(1.0), 3.0, 0.05);  // x from -2 to 1: into the obstacle
+  EXPECT_GT(c.certified, 0);  // the start is far from it
+  EXPECT_LT(c.certified, c.samples);
+  ASSERT_GE(c.first_refusal_s, 0.0);
+  EXPECT_TRUE(c.first_refusal_reasons & kKeepOut) << reason_text(c.first_refusal_reasons);
+  // Refused from the first refusal to the end, as one interval, and never before the
+  // brake's reach (keep-out edge at x = 1 - 0.41; 1 m/s stops within ~0.2 m).
+  ASSERT_EQ(c.refused_s.size(), 1u);
+  EXPECT_DOUBLE_EQ(c.refused_s[0].first, c.first_refusal_s);
+  EXPECT_DOUBLE_EQ(c.refused_s[0].second, 3.0);
+  EXPECT_GT(-2.0 + c.first_refusal_s, 1.0 - 0.41 - 0.5);
+  EXPECT_LT(c.min_rollout_clearance_m, f.p.keep_out_margin_m);
 }
 
 }  // namespace

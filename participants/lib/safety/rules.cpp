@@ -1,4 +1,4 @@
-#include "participants/safety_monitor/core/rules.hpp"
+#include "participants/lib/safety/rules.hpp"
 
 #include <optional>
 
@@ -163,6 +163,34 @@ Decision Rules::evaluate(const Odometry* odom, const MotorCommand* proposal,
   }
   if (p_.check_predicted_path && path && !path->empty()) d.reasons |= check_path(*path);
   return d;
+}
+
+PathCertification certify_plan(const Rules& rules, const PlanSample& at, double duration_s, double dt_s) {
+  PathCertification c;
+  if (!(dt_s > 0) || !(duration_s >= 0)) return c;
+  const int n = static_cast<int>(std::floor(duration_s / dt_s + 1e-9)) + 1;
+  for (int k = 0; k < n; ++k) {
+    const double t = k * dt_s;
+    const auto [x, u] = at(t);
+    double cmin = std::numeric_limits<double>::infinity();
+    const std::uint32_t r = rules.check_rollout(x, u, &cmin);
+    ++c.samples;
+    c.min_rollout_clearance_m = std::min(c.min_rollout_clearance_m, cmin);
+    if (r == 0) {
+      ++c.certified;
+      continue;
+    }
+    ++c.refusals[reason_text(r)];
+    if (!c.refused_s.empty() && c.refused_s.back().second >= t - 1.5 * dt_s)
+      c.refused_s.back().second = t;
+    else
+      c.refused_s.emplace_back(t, t);
+    if (c.first_refusal_s < 0) {
+      c.first_refusal_s = t;
+      c.first_refusal_reasons = r;
+    }
+  }
+  return c;
 }
 
 Eigen::Vector3d Rules::safe_point(const Eigen::Vector3d& p_in) const {

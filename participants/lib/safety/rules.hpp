@@ -21,6 +21,8 @@
 #include <Eigen/Core>
 
 #include <cstdint>
+#include <functional>
+#include <map>
 #include <limits>
 #include <string>
 #include <vector>
@@ -29,7 +31,7 @@
 #include "models/quadrotor.hpp"
 #include "participants/lib/cascade/pilot.hpp"
 #include "participants/common/control.hpp"
-#include "participants/safety_monitor/core/params.hpp"
+#include "participants/lib/safety/params.hpp"
 
 namespace vlrr::safety {
 
@@ -114,6 +116,23 @@ class Rules {
   models::VehicleParams vp_;
   std::vector<world::Obstacle> obstacles_;
 };
+
+// A planned flight as the monitor would judge it: every dt_s from 0 to duration_s, the
+// planned state and the planned input there go through the rollout rule (c) exactly as a
+// proposal from that state would (check_rollout: hold, then the fallback's brake). A plan
+// the monitor certifies everywhere can be flown without a veto when it is tracked well.
+struct PathCertification {
+  int samples = 0;
+  int certified = 0;
+  double first_refusal_s = -1.0;  // [s] plan time of the first refused sample; < 0: none
+  std::uint32_t first_refusal_reasons = 0;
+  std::map<std::string, int> refusals;  // reason text -> refused samples
+  std::vector<std::pair<double, double>> refused_s;  // [s] plan-time intervals of refused samples (first, last)
+  double min_rollout_clearance_m = std::numeric_limits<double>::infinity();  // [m]
+  double fraction() const { return samples > 0 ? static_cast<double>(certified) / samples : 0.0; }
+};
+using PlanSample = std::function<std::pair<models::State, models::Input>(double t_s)>;
+PathCertification certify_plan(const Rules& rules, const PlanSample& at, double duration_s, double dt_s = 0.01);
 
 // State finite, quaternion norm within 10% of 1.
 bool state_valid(const models::State& x);

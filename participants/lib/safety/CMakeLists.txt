@@ -1,0 +1,12 @@
+# safety: the safety monitor's rules and parameters (the rollout a command must survive:
+# hold, then the fallback's brake, outside every keep-out and inside the geofence), as a
+# library: the monitor gates with them, and the planner's users (vlrr plan --certify, the
+# NMPC's fast preset) ask them of a plan before it is flown, so both judge one geometry
+# with one code. No DDS. (Namespace vlrr::safety.)
+vlrr_add_library(vlrr_safety_rules
+  SOURCES rules.cpp
+  DEPS vlrr_cascade vlrr_control vlrr_models)
+
+vlrr_add_test(test_safety_rules
+  SOURCES rules_test.cpp
+  DEPS vlrr_safety_rules)
