@@ -112,5 +112,26 @@ TEST(FaultFlight, GivenLoadedMachineFaultsWhenNmpcFliesThenNoCollisionNoKeepOutN
   }
 }
 
+// The fast preset (the planner's stoppable, certified trajectory, tracked) behind the
+// monitor, no faults: every target, and not one veto, in both of the paper's scenes.
+// Measured: scene 1 2.79 s, scene 2 4.18 s (the default preset: 3.78 s / 5.20 s with 37 /
+// 77 vetoes; the physical limits 1.696 / 1.923 s).
+TEST(FaultFlight, GivenNoFaultsWhenTheFastPresetFliesScenesOneAndTwoThenNotOneVeto) {
+  for (const auto& [file, bound_s] : {std::pair<const char*, double>{"scene1.yaml", 3.3}, {"scene2.yaml", 4.7}}) {
+    const Scene s = load_scene(testing::source_dir() + "/scenes/" + file);
+    nmpc::NmpcParams np = nmpc::nmpc_preset("fast");
+    np.solver.max_cpu_time_s = 0.5;  // iteration caps only: the same flight on a loaded machine
+    nmpc::NmpcController ctl(np, kVp);
+    const GatedResult r = fly(ctl, s, LinkFaults{});
+    print("nmpc fast", 0, r);
+    EXPECT_TRUE(ctl.planned().certified) << file;  // the last plan (here: a short replan at the end, or the first)
+    EXPECT_TRUE(r.completed) << file;
+    EXPECT_EQ(r.vetoes, 0u) << file << " first veto at " << r.first_veto_s << " s: " << r.first_veto_reasons;
+    EXPECT_EQ(r.collisions, 0) << file;
+    EXPECT_EQ(r.keep_out_entries, 0) << file;
+    EXPECT_LT(r.flight_s, bound_s) << file;
+  }
+}
+
 }  // namespace
 }  // namespace vlrr::safety

@@ -61,17 +61,23 @@ bool segment_in_keep_out(const Obstacle& o, const Eigen::Vector3d& a_W, const Ei
                          double vehicle_radius_m, double margin_m);
 
 // How the safety monitor brakes a vehicle it vetoes, as a distance bound: the proposal is
-// held `reaction_s` (the monitor's rollout hold), the deceleration ramps up at `jerk_mps3`
-// to `accel_mps2`, then stays there. The defaults are the monitor's (SafetyParams).
+// held `reaction_s` (the monitor's rollout hold), the fallback turns the thrust round in
+// `turn_s` (its 500°/s rate limit; with it the monitor certifies 98-100 % of the stoppable
+// plans of scenes 1 and 2, vlrr plan --stoppable --certify), the deceleration ramps up at
+// `jerk_mps3` to `accel_mps2`, then stays there. The speed is carried on undiminished
+// through the hold and the turn (the acceleration at the start is not in the bound). The
+// defaults are the monitor's (SafetyParams brake_acc_mps2, brake_jerk_mps3, rollout_hold_s;
+// its fallback's rate limit, emergency_pilot_params).
 struct BrakeModel {
-  double accel_mps2 = 10.0;  // [m/s²]
-  double jerk_mps3 = 40.0;   // [m/s³]
+  double accel_mps2 = 12.0;  // [m/s²]
+  double jerk_mps3 = 200.0;  // [m/s³]
   double reaction_s = 0.05;  // [s]
-  // The hold and half the jerk ramp [s]: the time the speed is carried on undiminished in
-  // the bound below.
-  double lead_s() const { return reaction_s + accel_mps2 / (2.0 * jerk_mps3); }
+  double turn_s = 0.12;      // [s]
+  // The hold, the turn and half the jerk ramp [s]: the time the speed is carried on
+  // undiminished in the bound below.
+  double lead_s() const { return reaction_s + turn_s + accel_mps2 / (2.0 * jerk_mps3); }
   // An upper bound of the distance to a stop from `speed_mps` [m]: speed·lead + speed²/(2a).
-  // (Hold, then deceleration j·t up to a, then a: the distance is exactly that less
+  // (Hold and turn, then deceleration j·t up to a, then a: the distance is exactly that less
   // a³/(24 j²) once the ramp completes, and less still when the vehicle stops within it.)
   double stop_distance_m(double speed_mps) const {
     return speed_mps * lead_s() + speed_mps * speed_mps / (2.0 * accel_mps2);

@@ -63,14 +63,15 @@ TEST(World, GivenSegmentWhenPassingBesideOrOverThenKeepOutAsItsMarginSays) {
 // The bound against the profile it bounds, integrated finely: hold, jerk ramp, constant
 // deceleration, from slow (stops within the ramp) to fast.
 TEST(World, GivenBrakeModelThenStopDistanceBoundsTheJerkLimitedStopAndIsTightAtSpeed) {
-  const BrakeModel b;  // 10 m/s², 40 m/s³, 0.05 s
-  EXPECT_DOUBLE_EQ(b.lead_s(), 0.05 + 10.0 / 80.0);
+  const BrakeModel b;  // 12 m/s², 200 m/s³, 0.05 s, 0.12 s
+  EXPECT_DOUBLE_EQ(b.lead_s(), 0.05 + 0.12 + 12.0 / 400.0);
   EXPECT_DOUBLE_EQ(b.stop_distance_m(0.0), 0.0);
   for (double v0 : {0.1, 0.5, 1.0, 2.0, 4.0, 6.0}) {
     double v = v0, x = 0.0, t = 0.0;
     const double dt = 1e-6;
     while (v > 0.0) {
-      const double a = t < b.reaction_s ? 0.0 : std::min(b.accel_mps2, b.jerk_mps3 * (t - b.reaction_s));
+      const double t0 = b.reaction_s + b.turn_s;
+      const double a = t < t0 ? 0.0 : std::min(b.accel_mps2, b.jerk_mps3 * (t - t0));
       x += v * dt;
       v -= a * dt;
       t += dt;

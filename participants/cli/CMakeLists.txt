@@ -5,7 +5,7 @@ target_include_directories(vlrr PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(vlrr PRIVATE vlrr_warnings vlrr_dds vlrr_convert vlrr_models vlrr_perception vlrr_nmpc vlrr_safety vlrr_autopilot CLI11::CLI11)
 target_compile_definitions(vlrr PRIVATE VLRR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_sources(vlrr PRIVATE plan_cmd.cpp)  # vlrr plan
-target_link_libraries(vlrr PRIVATE vlrr_planner)
+target_link_libraries(vlrr PRIVATE vlrr_planner vlrr_plan_certifier)
 target_sources(vlrr PRIVATE bag_cmd.cpp)  # vlrr bag record | info | play
 target_link_libraries(vlrr PRIVATE vlrr_bag)
 target_sources(vlrr PRIVATE security_cmd.cpp bench_security.cpp)  # vlrr security ..., vlrr bench security

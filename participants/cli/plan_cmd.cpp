@@ -20,7 +20,7 @@
 #include "participants/cli/commands.hpp"
 #include "participants/common/scene.hpp"
 #include "participants/lib/planner/planner.hpp"
-#include "participants/lib/safety/rules.hpp"
+#include "participants/lib/safety/plan_certifier.hpp"
 
 namespace vlrr::cli {
 
@@ -65,14 +65,11 @@ void write_csv(const std::string& path, const planner::Trajectory& t) {
   }
 }
 
-safety::PathCertification certify(const Scene& scene, const planner::Trajectory& t, const models::VehicleParams& vp,
-                                  safety::SafetyParams sp) {
+safety::SafetyParams monitor_params(const Scene& scene, const std::string& config) {
+  safety::SafetyParams sp = config.empty() ? safety::SafetyParams{} : load_config_file<safety::SafetyParams>(config, "safety");
   sp.geofence_min_m = {scene.arena.x[0], scene.arena.y[0], scene.arena.z[0]};
   sp.geofence_max_m = {scene.arena.x[1], scene.arena.y[1], scene.arena.z[1]};
-  safety::Rules rules(sp, vp);
-  rules.set_obstacles(scene.world_obstacles());
-  return safety::certify_plan(rules, [&t](double s) { return std::make_pair(t.state_at(s), t.input_at(s)); },
-                              t.duration_s());
+  return sp;
 }
 
 nlohmann::json certification_json(const safety::PathCertification& c) {
@@ -93,7 +90,7 @@ void add_plan_command(CLI::App& app, Context& ctx) {
     std::string scene, config, vehicle, csv, order;
     double thrust_margin = -1, keep_out_margin = -1, tolerance = -1, tilt = -1;
     int nodes = 0;
-    bool limit = false, no_brake = false, stoppable = false, json = false, certify = false;
+    bool limit = false, no_brake = false, stoppable = false, json = false, certify = false, certified = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* c = app.add_subcommand("plan", "the time-optimal trajectory through a scene's targets (full model)");
@@ -110,6 +107,8 @@ void add_plan_command(CLI::App& app, Context& ctx) {
   c->add_flag("--no-brake", a->no_brake, "no brake leg after the last target");
   c->add_flag("--stoppable", a->stoppable, "the monitor's brake stops the vehicle inside the fence from every node");
   c->add_flag("--certify", a->certify, "ask the safety monitor's rollout rule at every 10 ms of the plan");
+  c->add_flag("--certified", a->certified,
+              "plan until the monitor's rule certifies the plan (rounds of local tightening; implies --certify)");
   c->add_option("--csv", a->csv, "write the full trajectory here");
   c->add_flag("--json", a->json, "one JSON object on stdout");
   c->callback([&ctx, a] {
@@ -128,16 +127,25 @@ void add_plan_command(CLI::App& app, Context& ctx) {
       if (!a->order.empty()) pp.order = a->order;
       if (a->no_brake) pp.brake_to_stop = false;
       if (a->stoppable) pp.stoppable = true;
-      const planner::PlanResult r = planner::plan(planner::problem_from_scene(scene), pp, vp);
+      const safety::SafetyParams sp = monitor_params(scene, a->config);
+      const planner::Certifier judge =
+          a->certified ? safety::plan_certifier(sp, vp, scene.world_obstacles(), pp.certify_tracking_margin_m)
+                       : planner::Certifier{};
+      const planner::PlanResult r = planner::plan(planner::problem_from_scene(scene), pp, vp, judge);
       if (!a->csv.empty() && !r.full.empty()) write_csv(a->csv, r.full);
       std::optional<safety::PathCertification> cert;
-      if (a->certify && r.ok())
-        cert = certify(scene, r.full, vp,
-                       a->config.empty() ? safety::SafetyParams{}
-                                         : load_config_file<safety::SafetyParams>(a->config, "safety"));
+      if ((a->certify || a->certified) && r.ok()) {
+        safety::Rules rules(sp, vp);
+        rules.set_obstacles(scene.world_obstacles());
+        cert = safety::certify_trajectory(rules, r.full);
+      }
       if (a->json) {
         nlohmann::json j = plan_json(scene.name, r, pp);
         if (cert) j["certification"] = certification_json(*cert);
+        if (a->certified) {
+          j["certified"] = r.certified;
+          j["certify_rounds"] = r.certify_rounds;
+        }
         std::cout << j.dump() << std::endl;
       } else if (r.ok()) {
         std::cout << std::fixed << std::setprecision(3) << scene.name << ": planned " << r.planned_s
@@ -152,6 +160,9 @@ void add_plan_command(CLI::App& app, Context& ctx) {
           if (cert->first_refusal_s >= 0)
             std::cout << std::setprecision(2) << ", first refusal at " << cert->first_refusal_s << " s ("
                       << safety::reason_text(cert->first_refusal_reasons) << ")";
+          if (a->certified)
+            std::cout << "; " << (r.certified ? "certified" : "NOT certified") << " after " << r.certify_rounds
+                      << " round(s) of tightening (tracking margin " << pp.certify_tracking_margin_m << " m)";
           std::cout << "\n";
         }
       } else {

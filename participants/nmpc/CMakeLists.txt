@@ -7,7 +7,7 @@ vlrr_add_library(vlrr_nmpc
     core/ocp.cpp
     core/controller.cpp
     core/lockstep.cpp
-  DEPS vlrr_control vlrr_models vlrr_ldl vlrr_planner PkgConfig::IPOPT nlohmann_json::nlohmann_json)
+  DEPS vlrr_control vlrr_models vlrr_ldl vlrr_planner vlrr_plan_certifier PkgConfig::IPOPT nlohmann_json::nlohmann_json)
 
 vlrr_add_test(test_nmpc
   SOURCES core/nmpc_test.cpp core/kkt_ldl_test.cpp

@@ -47,6 +47,7 @@ void Pilot::brake(const models::State& x, const SmoothingLimits& limits, HoldPoi
   cascade_.reset(x);  // the smoother starts from the vehicle's velocity (bumpless brake)
   cascade_.set_smoothing(limits);
   hold_point_of_ = std::move(hold_point_of);
+  brake_acc_mps2_ = limits.acc_hor_mps2;
   const Eigen::Vector3d p = x.segment<3>(kP);
   hold_p_ = hold_point_of_ ? hold_point_of_(p) : p;
   if (!hold_p_.allFinite()) hold_p_ = p;
@@ -104,13 +105,22 @@ models::Input Pilot::update(double t_s, const models::State& x) {
     case Mode::kLanded:
       cascade_.reset(x);
       return off;
-    case Mode::kBrake:
-      if (x.segment<2>(kV).norm() > p_.brake_stop_speed_mps) {
+    case Mode::kBrake: {
+      // The full deceleration against the horizontal velocity as the feed-forward, no
+      // velocity error (the velocity setpoint is the vehicle's own), so the brake neither
+      // ramps in nor fades out as a velocity loop's exponential tail would; below
+      // brake_acc · brake_fade_s of speed it fades linearly, so the vehicle levels as it stops.
+      const Eigen::Vector2d v = x.segment<2>(kV);
+      const double speed = v.norm();
+      if (speed > p_.brake_stop_speed_mps) {
+        const double a = std::min(brake_acc_mps2_, speed / p_.brake_fade_s);
         sp.p_W = Eigen::Vector3d(kNaN, kNaN, hold_p_.z());
-        sp.v_W = Eigen::Vector3d::Zero();
-        sp.smooth = true;
+        sp.v_W = Eigen::Vector3d(v.x(), v.y(), 0.0);
+        sp.a_W = Eigen::Vector3d(-a * v.x() / speed, -a * v.y() / speed, 0.0);
+        sp.smooth = false;
         break;
       }
+    }
       {  // stopped: hover here (or where hold_point_of says), bumpless (the smoother goes on)
         const Eigen::Vector3d p(x[kP], x[kP + 1], hold_p_.z());
         const Eigen::Vector3d h = hold_point_of_ ? hold_point_of_(p) : p;

@@ -6,9 +6,9 @@
 //   kHold    "go to point and hover": a position setpoint with zero velocity; the velocity
 //            setpoint is jerk-limited from the vehicle's velocity (brake), with the limits
 //            given at entry
-//   kBrake   "stop, then hover where stopped": horizontal velocity setpoint zero (jerk-
-//            limited from the vehicle's, with the limits given at entry), altitude held;
-//            once the horizontal speed is below brake_stop_speed_mps, kHold at
+//   kBrake   "stop, then hover where stopped": the limits' full horizontal deceleration
+//            against the velocity (fading as speed / brake_fade_s near the stop), altitude
+//            held; once the horizontal speed is below brake_stop_speed_mps, kHold at
 //            hold_point_of(the position there) — no pull-back to where the brake began
 //   kLand    "descend and land": horizontal position held where the mode was entered,
 //            vertical velocity −land_speed; landed (near the floor, slow, for landed_time_s)
@@ -45,10 +45,12 @@ struct PilotParams {
   LandParams land;
   SmoothingLimits hold_smoothing;  // MPC_ACC_HOR / MPC_ACC_*_MAX / MPC_JERK_AUTO
   double brake_stop_speed_mps = 0.2;  // [m/s] kBrake turns into kHold below this horizontal speed
+  double brake_fade_s = 0.15;  // [s] kBrake's deceleration fades as speed / this near the stop (~ the attitude loop's 1/roll_p)
   template <class V>
   void visit(V& v) {
     v("cascade", cascade);
     v("brake_stop_speed_mps", brake_stop_speed_mps, greater_than(0.0));
+    v("brake_fade_s", brake_fade_s, greater_than(0.0));
     v("trajectory", trajectory);
     v("land", land);
     v("hold_smoothing", hold_smoothing);
@@ -104,6 +106,7 @@ class Pilot {
   Mode mode_ = Mode::kIdle;
   Eigen::Vector3d hold_p_ = Eigen::Vector3d::Zero();
   HoldPointFn hold_point_of_;
+  double brake_acc_mps2_ = 5.0;  // [m/s²] kBrake deceleration (the limits given at entry)
   double yaw_sp_ = 0.0;
   double t_prev_ = 0.0;
   bool have_t_ = false;

@@ -138,12 +138,29 @@ class Quadrotor final : public LegModel {
     H.col(models::kNz) = col;
     H.row(models::kNz) = col.transpose();
   }
+  // The tilt cone: the body z axis within tilt_max of the vertical, cos(tilt) = 1 − 2(q_x² + q_y²),
+  // so q_x² + q_y² <= sin²(tilt_max/2) (the per-axis bounds alone allow more on a diagonal).
+  int n_node() const override { return 1; }
+  std::vector<int> node_columns() const override { return {models::kQ + 1, models::kQ + 2}; }
+  void node(const VectorXd& x, VectorXd& c, MatrixXd& J) const override {
+    const double qx = x(models::kQ + 1), qy = x(models::kQ + 2);
+    c.resize(1);
+    c(0) = qx * qx + qy * qy;
+    J.resize(1, 2);
+    J << 2 * qx, 2 * qy;
+  }
+  void node_hessian(const VectorXd& /*x*/, const VectorXd& lam, MatrixXd& H) const override {
+    H = MatrixXd::Identity(2, 2) * (2 * lam(0));
+  }
+  void node_bounds(VectorXd& lo, VectorXd& hi) const override {
+    lo = VectorXd::Constant(1, -kInf);
+    hi = VectorXd::Constant(1, sin_half_tilt_ * sin_half_tilt_);
+  }
   void state_bounds(VectorXd& lo, VectorXd& hi) const override {
     lo = VectorXd::Constant(models::kNx, -kInf);
     hi = VectorXd::Constant(models::kNx, kInf);
     for (int i = 0; i < 3; ++i) lo(models::kV + i) = -vmax_, hi(models::kV + i) = vmax_;
     for (int i = 0; i < 4; ++i) lo(models::kQ + i) = -1.5, hi(models::kQ + i) = 1.5;
-    for (int i = 1; i <= 2; ++i) lo(models::kQ + i) = -sin_half_tilt_, hi(models::kQ + i) = sin_half_tilt_;
     lo(models::kW) = lo(models::kW + 1) = -rate_;
     hi(models::kW) = hi(models::kW + 1) = rate_;
     lo(models::kW + 2) = -yaw_rate_;
@@ -257,12 +274,13 @@ class MinTimeNlp final : public Ipopt::TNLP {
   MinTimeNlp(const LegModel& m, const LegSetup& s)
       : m_(m), s_(s), nx_(m.nx()), nu_(m.nu()), nst_(m.n_stage()),
         L_(static_cast<int>(s.leg_targets.size()) + (s.brake ? 1 : 0)), Lt_(static_cast<int>(s.leg_targets.size())),
-        N_(L_ * s.M), nobs_(static_cast<int>(s.keep_outs.size())), nstop_(s.stoppable ? 2 : 0) {
+        N_(L_ * s.M), nobs_(static_cast<int>(s.keep_outs.size())), nstop_(s.stoppable ? 2 : 0), nnode_(m.n_node()),
+        node_cols_(m.node_columns()) {
     if (static_cast<int>(s.T_guess.size()) != L_ || static_cast<int>(s.x_guess.size()) != N_ + 1 ||
         static_cast<int>(s.u_guess.size()) != N_)
       throw std::invalid_argument("planner: the initial guess does not match the legs");
     n_ = L_ + N_ * (nx_ + nu_) + nx_;
-    m_rows_ = N_ * nx_ + Lt_ + N_ * nobs_ + N_ * nst_ + N_ * nstop_;
+    m_rows_ = N_ * nx_ + Lt_ + N_ * nobs_ + N_ * nst_ + N_ * nstop_ + N_ * nnode_;
     z0_.resize(n_);
     for (int i = 0; i < L_; ++i) z0_[i] = s.T_guess[static_cast<std::size_t>(i)];
     for (int n = 0; n <= N_; ++n) {
@@ -302,6 +320,7 @@ class MinTimeNlp final : public Ipopt::TNLP {
         double lo = slo(k), hi = shi(k);
         if (n == 0) lo = hi = s_.x0(k);
         if (n == N_ && s_.brake) lo = std::max(lo, rlo(k)), hi = std::min(hi, rhi(k));
+        if (n > 0 && k < 2 && !s_.stoppable) lo += extra(s_.fence_extra_m, n), hi -= extra(s_.fence_extra_m, n);
         xl[xi(n) + k] = lo;
         xu[xi(n) + k] = hi;
       }
@@ -313,7 +332,7 @@ class MinTimeNlp final : public Ipopt::TNLP {
     for (int i = 0; i < Lt_; ++i, ++r) gl[r] = -kInf, gu[r] = s_.pass_tolerance_m * s_.pass_tolerance_m;
     for (int n = 1; n <= N_; ++n)
       for (int j = 0; j < nobs_; ++j, ++r) {
-        const double R = s_.keep_outs[static_cast<std::size_t>(j)].radius_m;
+        const double R = s_.keep_outs[static_cast<std::size_t>(j)].radius_m + extra(s_.keep_out_extra_m, n);
         gl[r] = R * R, gu[r] = kInf;
       }
     VectorXd clo, chi;
@@ -321,7 +340,12 @@ class MinTimeNlp final : public Ipopt::TNLP {
     for (int n = 0; n < N_; ++n)
       for (int k = 0; k < nst_; ++k, ++r) gl[r] = clo(k), gu[r] = chi(k);
     for (int n = 1; n <= N_; ++n)
-      for (int k = 0; k < nstop_; ++k, ++r) gl[r] = s_.stop_lo(k), gu[r] = s_.stop_hi(k);
+      for (int k = 0; k < nstop_; ++k, ++r)
+        gl[r] = s_.stop_lo(k) + extra(s_.fence_extra_m, n), gu[r] = s_.stop_hi(k) - extra(s_.fence_extra_m, n);
+    VectorXd nlo, nhi;
+    m_.node_bounds(nlo, nhi);
+    for (int n = 1; n <= N_; ++n)
+      for (int k = 0; k < nnode_; ++k, ++r) gl[r] = nlo(k), gu[r] = nhi(k);
     return true;
   }
 
@@ -384,6 +408,10 @@ class MinTimeNlp final : public Ipopt::TNLP {
         const StopPoint sp(z + xi(n), s_.stop_accel_mps2, s_.stop_lead_s);
         for (int k = 0; k < 2; ++k, ++r) g[r] = sp.g[k];
       }
+    for (int n = 1; n <= N_; ++n) {
+      m_.node(Eigen::Map<const VectorXd>(z + xi(n), nx_), c, J);
+      for (int k = 0; k < nnode_; ++k, ++r) g[r] = c(k);
+    }
     return true;
   }
 
@@ -432,6 +460,9 @@ class MinTimeNlp final : public Ipopt::TNLP {
   }
 
  private:
+  static double extra(const std::vector<double>& e, int n) {
+    return static_cast<std::size_t>(n) < e.size() ? e[static_cast<std::size_t>(n)] : 0.0;
+  }
   int xi(int n) const { return L_ + n * (nx_ + nu_); }
   int ui(int n) const { return xi(n) + nx_; }
   int leg(int n) const { return std::min(n / s_.M, L_ - 1); }
@@ -483,6 +514,11 @@ class MinTimeNlp final : public Ipopt::TNLP {
           for (int j = 0; j < 2; ++j) jac_.add(r, xi(n) + 3 + j, sp.J[k][j]);
         }
       }
+    for (int n = 1; n <= N_; ++n) {
+      m_.node(Eigen::Map<const VectorXd>(z + xi(n), nx_), c, J);
+      for (int k = 0; k < nnode_; ++k, ++r)
+        for (std::size_t j = 0; j < node_cols_.size(); ++j) jac_.add(r, xi(n) + node_cols_[j], J(k, static_cast<int>(j)));
+    }
   }
 
   void hessian_walk(const Ipopt::Number* z, double sigma, const Ipopt::Number* lambda) {
@@ -532,11 +568,22 @@ class MinTimeNlp final : public Ipopt::TNLP {
           for (int j = 0; j <= i; ++j)
             hess_.add_lower(xi(n) + 3 + i, xi(n) + 3 + j, l[0] * sp.H[0][i][j] + l[1] * sp.H[1][i][j]);
       }
+    const int node_rows = stop_rows + N_ * nstop_;
+    if (nnode_ > 0)
+      for (int n = 1; n <= N_; ++n) {
+        m_.node_hessian(Eigen::Map<const VectorXd>(z + xi(n), nx_),
+                        Eigen::Map<const VectorXd>(lambda + node_rows + (n - 1) * nnode_, nnode_), Hs);
+        for (std::size_t i = 0; i < node_cols_.size(); ++i)
+          for (std::size_t j = 0; j <= i; ++j)
+            hess_.add_lower(xi(n) + node_cols_[i], xi(n) + node_cols_[j],
+                            Hs(static_cast<int>(i), static_cast<int>(j)));
+      }
   }
 
   const LegModel& m_;
   const LegSetup& s_;
-  int nx_, nu_, nst_, L_, Lt_, N_, nobs_, nstop_;
+  int nx_, nu_, nst_, L_, Lt_, N_, nobs_, nstop_, nnode_;
+  std::vector<int> node_cols_;
   int n_ = 0, m_rows_ = 0;
   VectorXd z0_;
   Sparse jac_, hess_;

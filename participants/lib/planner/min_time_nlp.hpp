@@ -31,6 +31,13 @@ class LegModel {
   virtual void stage(const Eigen::VectorXd& /*u*/, Eigen::VectorXd& /*c*/, Eigen::MatrixXd& /*J*/) const {}
   virtual void stage_hessian(const Eigen::VectorXd& /*u*/, const Eigen::VectorXd& /*lambda*/, Eigen::MatrixXd& /*H*/) const {}
   virtual void stage_bounds(Eigen::VectorXd& /*lo*/, Eigen::VectorXd& /*hi*/) const {}
+  // Constraints on one node's state alone, nodes 1..N: lo <= c(x) <= hi (none by default).
+  // They depend on the state entries node_columns() only: J is n_node × those, H their square.
+  virtual int n_node() const { return 0; }
+  virtual std::vector<int> node_columns() const { return {}; }
+  virtual void node(const Eigen::VectorXd& /*x*/, Eigen::VectorXd& /*c*/, Eigen::MatrixXd& /*J*/) const {}
+  virtual void node_hessian(const Eigen::VectorXd& /*x*/, const Eigen::VectorXd& /*lambda*/, Eigen::MatrixXd& /*H*/) const {}
+  virtual void node_bounds(Eigen::VectorXd& /*lo*/, Eigen::VectorXd& /*hi*/) const {}
   // Bounds of nodes 1..N (positions: the NLP's box overrides), of inputs, and of the brake
   // leg's last node (at rest; intersected with the state bounds).
   virtual void state_bounds(Eigen::VectorXd& lo, Eigen::VectorXd& hi) const = 0;
@@ -65,6 +72,9 @@ struct LegSetup {
   bool stoppable = false;
   double stop_accel_mps2 = 10.0, stop_lead_s = 0.3;
   Eigen::Vector2d stop_lo{-1e3, -1e3}, stop_hi{1e3, 1e3};
+  // Per node (0..N, or empty): extra keep-out radius, and extra horizontal inset of the
+  // stopping point (stoppable) or else of the position box [m].
+  std::vector<double> keep_out_extra_m, fence_extra_m;
   Eigen::VectorXd x0;
   double T_min_s = 0.02, T_max_s = 30.0;
   std::vector<double> T_guess;               // L leg times

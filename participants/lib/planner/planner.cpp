@@ -50,7 +50,7 @@ LegSetup base_setup(const Problem& p, const std::vector<int>& order, const Plann
     s.keep_outs.push_back({o.x_m, o.y_m, world::keep_out_radius_m(o, vp.radius_m, pp.keep_out_margin_m)});
   position_box(p, pp, vp, s.box_lo, s.box_hi);
   if (pp.stoppable) {
-    const world::BrakeModel brake{pp.stop_accel_mps2, pp.stop_jerk_mps3, pp.stop_reaction_s};
+    const world::BrakeModel brake{pp.stop_accel_mps2, pp.stop_jerk_mps3, pp.stop_reaction_s, pp.stop_turn_s};
     s.stoppable = true;
     s.stop_accel_mps2 = brake.accel_mps2;
     s.stop_lead_s = brake.lead_s();
@@ -263,8 +263,12 @@ Trajectory plan_point_mass(const Problem& p, const std::vector<int>& order, cons
 }
 
 Trajectory plan_full(const Problem& p, const std::vector<int>& order, const Trajectory& warm, const PlannerParams& pp,
-                     const models::VehicleParams& vp, SolveStats* stats) {
+                     const models::VehicleParams& vp, SolveStats* stats, const NodeMargins* margins) {
   LegSetup s = base_setup(p, order, pp, vp);
+  if (margins) {
+    s.keep_out_extra_m = margins->keep_out_m;
+    s.fence_extra_m = margins->fence_m;
+  }
   const auto model = detail::quadrotor_model(vp, pp.thrust_margin, pp.tilt_max_deg, pp.rate_max_rps,
                                              pp.yaw_rate_max_rps, pp.velocity_max_mps);
   s.x0 = p.start;
@@ -278,7 +282,43 @@ Trajectory plan_full(const Problem& p, const std::vector<int>& order, const Traj
   return full_trajectory(sol, s.M, static_cast<int>(order.size()));
 }
 
-PlanResult plan(const Problem& p, const PlannerParams& pp, const models::VehicleParams& vp) {
+namespace {
+
+// Rounds of certification on r (planned, kOk): judge, widen the margins of the nodes around
+// each refusal (by step × round), solve again from the last plan; keeps the last plan that
+// converged.
+void certify_plan(const Problem& p, const PlannerParams& pp, const models::VehicleParams& vp,
+                  const Certifier& certify, PlanResult& r) {
+  const std::size_t nodes = r.full.t_s.size();
+  NodeMargins m{std::vector<double>(nodes, 0.0), std::vector<double>(nodes, 0.0)};
+  r.refusals = certify(r.full);
+  for (r.certify_rounds = 0; !r.refusals.empty() && r.certify_rounds < pp.certify_rounds; ++r.certify_rounds) {
+    for (const Refusal& f : r.refusals)
+      for (std::size_t n = 1; n < nodes; ++n) {
+        const double t = r.full.t_s[n];
+        if (t < f.from_s - pp.certify_lookback_s || t > f.to_s + pp.certify_lookahead_s) continue;
+        // Escalating (step × round): a refusal that moves with the plan still meets a margin
+        // that grows each round.
+        const double k = r.certify_rounds + 1.0;
+        if (f.keep_out) m.keep_out_m[n] += k * pp.certify_keep_out_step_m;
+        if (f.fence) m.fence_m[n] += k * pp.certify_fence_step_m;
+      }
+    SolveStats fs;
+    Trajectory next = plan_full(p, r.order, r.full, pp, vp, &fs, &m);
+    if (next.empty() || !fs.converged) break;  // keep the last plan that converged
+    r.full = std::move(next);
+    r.full_stats.solve_ms += fs.solve_ms;
+    r.full_stats.iterations += fs.iterations;
+    r.full_stats.max_violation = fs.max_violation;
+    r.planned_s = r.full.pass_t_s.back();
+    r.refusals = certify(r.full);
+  }
+  r.certified = r.refusals.empty();
+}
+
+}  // namespace
+
+PlanResult plan(const Problem& p, const PlannerParams& pp, const models::VehicleParams& vp, const Certifier& certify) {
   PlanResult r = check_problem(p, pp, vp);
   if (!r.ok()) return r;
   const auto t0 = std::chrono::steady_clock::now();
@@ -356,6 +396,7 @@ PlanResult plan(const Problem& p, const PlannerParams& pp, const models::Vehicle
     return r;
   }
   r.status = PlanStatus::kOk;
+  if (certify) certify_plan(p, pp, vp, certify, r);
   return r;
 }
 

@@ -17,7 +17,8 @@
 //          vehicle radius, keep_out_margin_m) on every node (obstacles are treated as
 //          infinitely tall: conservative above a mast's top),
 //        the arena box shrunk by the vehicle radius + arena_margin_m, z >= min_altitude_m,
-//        |q_x|, |q_y| <= sin(tilt/2), body rates, |v| per axis,
+//        the tilt cone q_x² + q_y² <= sin²(tilt/2) (no per-axis bound besides: it would
+//        be active with the cone along an axis, a degenerate pair), body rates, |v| per axis,
 //        motor forces in [min, thrust_margin·max];
 //   optionally (stoppable) p_xy + v_xy·(lead + |v_xy|/(2a)) inside the arena less the vehicle
 //   radius and stop_margin_m on every node (the monitor's brake, world::BrakeModel);
@@ -28,7 +29,14 @@
 // Order: "given", or "fastest": every order (up to 7 targets) ranked by a straight-line
 //   rest-to-rest estimate, the best `orders_point_mass` solved as point masses, the best
 //   `orders_full` of those with the full model.
+// Certified (plan() with a Certifier, e.g. the safety monitor's rollout rule): the plan is
+//   judged, and the nodes around every refused interval get a larger keep-out (when the
+//   refusal names a keep-out) or a larger fence inset of their stopping point (or of their
+//   position, when not stoppable), then the full model is solved again from the last plan;
+//   at most certify_rounds times. The result says whether the last plan was certified.
 #pragma once
+
+#include <functional>
 
 #include <string>
 #include <vector>
@@ -51,7 +59,7 @@ struct PlannerParams {
   double keep_out_margin_m = 0.10; // [m] beyond obstacle radius + vehicle radius
   double arena_margin_m = 0.05;    // [m] beyond the vehicle radius inside the arena box
   double pass_tolerance_m = 0.10;  // [m] a target is passed within this (inside the acceptance radius)
-  double tilt_max_deg = 60.0;      // [deg] per axis: |q_x|, |q_y| <= sin(tilt/2)
+  double tilt_max_deg = 60.0;      // [deg] tilt cone of the full model (the point mass's thrust cone too)
   double rate_max_rps = 8.0;       // [rad/s] roll and pitch rate
   double yaw_rate_max_rps = 3.0;   // [rad/s]
   double velocity_max_mps = 10.0;  // [m/s] per axis
@@ -65,7 +73,19 @@ struct PlannerParams {
   double stop_accel_mps2 = world::BrakeModel{}.accel_mps2;  // [m/s²]
   double stop_jerk_mps3 = world::BrakeModel{}.jerk_mps3;    // [m/s³]
   double stop_reaction_s = world::BrakeModel{}.reaction_s;  // [s]
+  double stop_turn_s = world::BrakeModel{}.turn_s;          // [s]
   double stop_margin_m = 0.05;                              // [m]
+  // Certification (plan() with a Certifier): rounds of local tightening, and by how much
+  // round k (1, 2, ...) widens, k × step, the keep-out / the fence inset of the nodes from
+  // lookback before to lookahead after a refused interval (the judge's brake lasts ~0.3 s).
+  int certify_rounds = 4;
+  double certify_keep_out_step_m = 0.03;  // [m]
+  double certify_fence_step_m = 0.05;     // [m]
+  double certify_lookback_s = 0.05;       // [s]
+  double certify_lookahead_s = 0.30;      // [s]
+  // [m] the judge's keep-outs and fence tightened by this (room for tracking error; 0: the
+  // plan's own keep-out and stop margins, beyond the monitor's, are that room)
+  double certify_tracking_margin_m = 0.0;
   double brake_weight = 0.1;       // [-] weight of the brake leg's time in the cost
   double smoothing = 1e-3;         // [s] weight of Σ ||u_{n+1} − u_n||² / u_scale² (regularises bang-bang arcs)
   std::string order = "given";     // "given" or "fastest"
@@ -97,7 +117,14 @@ struct PlannerParams {
     v("stop_accel_mps2", stop_accel_mps2, greater_than(0.0));
     v("stop_jerk_mps3", stop_jerk_mps3, greater_than(0.0));
     v("stop_reaction_s", stop_reaction_s, at_least(0.0));
+    v("stop_turn_s", stop_turn_s, at_least(0.0));
     v("stop_margin_m", stop_margin_m, at_least(0.0));
+    v("certify_rounds", certify_rounds, in_range(0, 20));
+    v("certify_keep_out_step_m", certify_keep_out_step_m, at_least(0.0));
+    v("certify_fence_step_m", certify_fence_step_m, at_least(0.0));
+    v("certify_lookback_s", certify_lookback_s, at_least(0.0));
+    v("certify_lookahead_s", certify_lookahead_s, at_least(0.0));
+    v("certify_tracking_margin_m", certify_tracking_margin_m, at_least(0.0));
     v("brake_weight", brake_weight, at_least(0.0));
     v("smoothing", smoothing, at_least(0.0));
     v("order", order, one_of({"given", "fastest"}));
@@ -155,6 +182,15 @@ struct SolveStats {
   double max_violation = 0.0;  // largest constraint violation at the returned point
 };
 
+// What a judge of plans (the caller's: the planner depends on none) refuses: a plan-time
+// interval, and whether for a keep-out, for the fence, or both.
+struct Refusal {
+  double from_s = 0.0, to_s = 0.0;  // [s]
+  bool keep_out = false;
+  bool fence = false;
+};
+using Certifier = std::function<std::vector<Refusal>(const Trajectory&)>;
+
 struct PlanResult {
   PlanStatus status = PlanStatus::kNoSolution;
   std::string reason;      // empty when kOk
@@ -165,8 +201,14 @@ struct PlanResult {
   SolveStats point_mass_stats, full_stats;
   double order_ms = 0.0;      // [ms] ranking the orders, point-mass solves included
   Trajectory point_mass, full;
+  // With a Certifier: whether the judge passed the returned plan, the rounds of tightening
+  // it took, and what the judge still refuses (empty when certified).
+  bool certified = false;
+  int certify_rounds = 0;
+  std::vector<Refusal> refusals;
   bool ok() const { return status == PlanStatus::kOk; }
 };
+
 
 // Checks what no solver can fix: targets inside a keep-out or outside the arena, a
 // non-finite start. kOk and an empty reason when none.
@@ -177,12 +219,19 @@ Trajectory plan_point_mass(const Problem& p, const std::vector<int>& order, cons
                            const models::VehicleParams& vp, SolveStats* stats = nullptr);
 // The full-model minimum-time trajectory in the order, warm-started from `warm` (a
 // point-mass or earlier full trajectory with the same legs and nodes_per_leg).
+// Per-node extra keep-out radius and fence inset ([m], nodes 0..N) may be given.
+struct NodeMargins {
+  std::vector<double> keep_out_m, fence_m;
+};
 Trajectory plan_full(const Problem& p, const std::vector<int>& order, const Trajectory& warm,
-                     const PlannerParams& pp, const models::VehicleParams& vp, SolveStats* stats = nullptr);
+                     const PlannerParams& pp, const models::VehicleParams& vp, SolveStats* stats = nullptr,
+                     const NodeMargins* margins = nullptr);
 
-// Everything: check, order, point mass, full model. Never throws for a bad mission (the
-// status says why); throws std::runtime_error if Ipopt cannot start.
-PlanResult plan(const Problem& p, const PlannerParams& pp, const models::VehicleParams& vp);
+// Everything: check, order, point mass, full model, and with a certifier the rounds of
+// certification. Never throws for a bad mission (the status says why); throws
+// std::runtime_error if Ipopt cannot start.
+PlanResult plan(const Problem& p, const PlannerParams& pp, const models::VehicleParams& vp,
+                const Certifier& certify = {});
 
 // The largest |rk4(x_n, u_n, t_{n+1} − t_n) − x_{n+1}| over the trajectory (the dynamics residual).
 double dynamics_residual(const Trajectory& t, const models::VehicleParams& vp);

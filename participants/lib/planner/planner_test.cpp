@@ -94,7 +94,7 @@ TEST(Planner, GivenStoppable_WhenScene1IsPlanned_ThenTheBrakeStopsInsideTheFence
   const PlanResult r = plan(p, pp, vp);
   ASSERT_TRUE(r.ok()) << r.reason;
   expect_feasible(p, r, pp, vp);
-  const world::BrakeModel brake{pp.stop_accel_mps2, pp.stop_jerk_mps3, pp.stop_reaction_s};
+  const world::BrakeModel brake{pp.stop_accel_mps2, pp.stop_jerk_mps3, pp.stop_reaction_s, pp.stop_turn_s};
   const double inset = vp.radius_m + pp.stop_margin_m;
   double fastest = 0.0;
   for (const auto& x : r.full.x) {
@@ -128,13 +128,21 @@ TEST(Planner, GivenOneStraightLevelLeg_ThenTheTimeIsNearThePointMassBangBangTime
   p.arena = world::arena_box({-3, -3, 0}, {3, 3, 3});
   const PlanResult r = plan(p, pp, vp);
   ASSERT_TRUE(r.ok()) << r.reason;
-  // Full acceleration from rest, passed at speed: d = a t²/2 with a the horizontal
-  // acceleration at 60° tilt holding altitude (thrust 2 g <= 3 g), d less the tolerance.
-  const double a = vp.gravity_mps2 * std::tan(M_PI / 3.0);
-  const double bang_bang = std::sqrt(2.0 * (4.0 - pp.pass_tolerance_m) / a);
+  // Full acceleration from rest, passed at speed: a the horizontal acceleration at 60° tilt
+  // holding altitude (thrust 2 g <= 3 g) up to the velocity bound, then at that speed, over
+  // the distance less the tolerance.
+  const double a = vp.gravity_mps2 * std::tan(M_PI / 3.0), vmax = pp.velocity_max_mps;
+  const double d = 4.0 - pp.pass_tolerance_m;
+  const double bang_bang = d <= vmax * vmax / (2 * a) ? std::sqrt(2.0 * d / a) : vmax / a + (d - vmax * vmax / (2 * a)) / vmax;
   EXPECT_GT(r.planned_s, bang_bang * 0.99);  // never faster than the point mass
-  // ... and slower only by tilting up (rate- and torque-limited), a few percent here.
-  EXPECT_LT(r.planned_s, bang_bang * 1.08);
+  // ... and slower only by tilting up (rate- and torque-limited): 0.05 s here (8 %).
+  EXPECT_LT(r.planned_s, bang_bang * 1.10);
+  // 60° is a cone: no node tilts further, whatever its roll, pitch and yaw (per-axis
+  // bounds on q_x, q_y would allow 70.5° on a diagonal, yawed into the direction of flight).
+  for (const auto& x : r.full.x) {
+    const Eigen::Vector4d q = x.segment<4>(models::kQ);
+    EXPECT_LE((q(1) * q(1) + q(2) * q(2)) / q.squaredNorm(), 0.25 + 1e-6);
+  }
 }
 
 TEST(Planner, GivenAZigZagOrder_WhenTheFastestOrderIsAsked_ThenItIsNotSlowerThanTheGivenOne) {
@@ -197,6 +205,42 @@ TEST(Planner, GivenATrajectory_ThenStatesAndInputsAreSampledBetweenNodes) {
   EXPECT_EQ(t.input_at(1.5)(0), 2.0);
   EXPECT_EQ(t.input_at(9.0)(0), 2.0);
   EXPECT_DOUBLE_EQ(t.duration_s(), 2.0);
+}
+
+// Certification: a judge (here a stand-in that refuses every node closer than 0.08 m to the
+// keep-out of scene 1's first obstacle; the real one is the monitor's rollout rule,
+// participants/lib/safety/plan_certifier) refuses the plan where it passes close; rounds of
+// local tightening move the plan off until the judge passes it, and only there.
+TEST(Planner, GivenAJudgeThatRefusesCloseNodes_WhenPlannedWithIt_ThenTheRoundsMoveThePlanUntilItIsCertified) {
+  const models::VehicleParams vp;
+  PlannerParams pp;
+  const Problem p = scene_problem("scene1.yaml");
+  const world::Obstacle o = p.obstacles.at(0);
+  const double keep = world::keep_out_radius_m(o, vp.radius_m, pp.keep_out_margin_m);
+  const auto gap = [&](const models::State& x) { return world::horizontal_distance_m(o, x.head<3>()) - keep; };
+  const Certifier judge = [&](const Trajectory& t) {
+    std::vector<Refusal> out;
+    for (std::size_t n = 0; n < t.x.size(); ++n)
+      if (gap(t.x[n]) < 0.08) {
+        if (!out.empty() && out.back().to_s >= t.t_s[n - 1] - 1e-9)
+          out.back().to_s = t.t_s[n];
+        else
+          out.push_back({t.t_s[n], t.t_s[n], true, false});
+      }
+    return out;
+  };
+  const PlanResult plain = plan(p, pp, vp);
+  ASSERT_TRUE(plain.ok());
+  ASSERT_FALSE(judge(plain.full).empty());  // the time-optimal plan passes closer than that
+  const PlanResult r = plan(p, pp, vp, judge);
+  ASSERT_TRUE(r.ok()) << r.reason;
+  EXPECT_TRUE(r.certified);
+  EXPECT_GE(r.certify_rounds, 1);
+  EXPECT_TRUE(r.refusals.empty());
+  for (const auto& x : r.full.x) EXPECT_GE(gap(x), 0.08 - 1e-6);
+  expect_feasible(p, r, pp, vp);
+  EXPECT_GT(r.planned_s, plain.planned_s);  // it costs time, a little
+  EXPECT_LT(r.planned_s, 1.3 * plain.planned_s);
 }
 
 }  // namespace

@@ -10,3 +10,8 @@ vlrr_add_library(vlrr_safety_rules
 vlrr_add_test(test_safety_rules
   SOURCES rules_test.cpp
   DEPS vlrr_safety_rules)
+
+# The rules as the planner's judge (vlrr plan --certify, the NMPC's fast preset).
+vlrr_add_library(vlrr_plan_certifier
+  SOURCES plan_certifier.cpp
+  DEPS vlrr_safety_rules vlrr_planner)

@@ -22,7 +22,12 @@ inline autopilot::PilotParams emergency_pilot_params() {
   p.cascade.xy_pos_p = 1.2;             // [1/s]
   // Attitude and rate loops stay at PX4's gains: over DDS the loop sees ~10 ms of mocap
   // and transport latency, and faster inner loops (tried: roll/pitch P 10, rate P 30)
-  // fly well in lockstep but oscillate and climb away on the real loop.
+  // fly well in lockstep but oscillate and climb away on the real loop. Only the rate
+  // limits are raised (to what the airframe turns at, as the planner's 8 rad/s): a brake
+  // out of a 60° tilt turns the thrust round in ~0.12 s instead of ~0.3 s (the large-error
+  // response; the small-signal loop is unchanged). world::BrakeModel::turn_s is this.
+  p.cascade.rollrate_max_deg_s = 500.0;   // [deg/s]
+  p.cascade.pitchrate_max_deg_s = 500.0;  // [deg/s]
   return p;
 }
 
@@ -59,8 +64,9 @@ struct SafetyParams {
   // fallback: brake to a hover at a safe point
   // emergency braking (PX4's position mode: MPC_ACC_HOR_MAX 5); the planner's stopping
   // constraint reads the same defaults (world::BrakeModel)
-  double brake_acc_mps2 = world::BrakeModel{}.accel_mps2;  // [m/s²] 10
-  double brake_jerk_mps3 = world::BrakeModel{}.jerk_mps3;  // [m/s³] 40, much harder than MPC_JERK_MAX (8): a veto is an emergency
+  double brake_acc_mps2 = world::BrakeModel{}.accel_mps2;  // [m/s²] 12 (the fallback's acc_hor_max_mps2)
+  double brake_jerk_mps3 = world::BrakeModel{}.jerk_mps3;  // [m/s³] 200 on the velocity setpoint, far beyond
+                                                           //     MPC_JERK_MAX (8): a veto is an emergency
   double safe_point_margin_m = 0.15;  // [m] the hold point is pushed this far outside a keep-out it is in or near
   double geofence_inset_m = 0.10;     // [m] the hold point stays this far (plus the vehicle radius) inside the fence
   double on_floor_height_m = 0.05;    // [m] at most this above the geofence floor and slow: on the floor

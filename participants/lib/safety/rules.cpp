@@ -181,10 +181,13 @@ PathCertification certify_plan(const Rules& rules, const PlanSample& at, double 
       continue;
     }
     ++c.refusals[reason_text(r)];
-    if (!c.refused_s.empty() && c.refused_s.back().second >= t - 1.5 * dt_s)
+    if (!c.refused_s.empty() && c.refused_s.back().second >= t - 1.5 * dt_s) {
       c.refused_s.back().second = t;
-    else
+      c.refused_reasons.back() |= r;
+    } else {
       c.refused_s.emplace_back(t, t);
+      c.refused_reasons.push_back(r);
+    }
     if (c.first_refusal_s < 0) {
       c.first_refusal_s = t;
       c.first_refusal_reasons = r;

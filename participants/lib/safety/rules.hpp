@@ -128,6 +128,7 @@ struct PathCertification {
   std::uint32_t first_refusal_reasons = 0;
   std::map<std::string, int> refusals;  // reason text -> refused samples
   std::vector<std::pair<double, double>> refused_s;  // [s] plan-time intervals of refused samples (first, last)
+  std::vector<std::uint32_t> refused_reasons;         // every reason refused in each interval
   double min_rollout_clearance_m = std::numeric_limits<double>::infinity();  // [m]
   double fraction() const { return samples > 0 ? static_cast<double>(certified) / samples : 0.0; }
 };

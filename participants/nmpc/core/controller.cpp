@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <limits>
 
+#include "participants/lib/safety/plan_certifier.hpp"
+
 namespace vlrr::nmpc {
 
 using models::kP;
@@ -51,7 +53,16 @@ void NmpcController::plan_trajectory(double t_s, const models::State& x) {
   p.arena = mission_.arena;
   planner::PlannerParams pp = params_.planner;
   pp.order = "given";  // the sequencer's order
-  planned_ = planner::plan(p, pp, vehicle_);
+  planner::Certifier judge;
+  if (params_.reference.certify) {
+    safety::SafetyParams sp;  // the monitor's defaults, the mission's arena as its geofence
+    for (int i = 0; i < 3; ++i) {
+      sp.geofence_min_m[static_cast<std::size_t>(i)] = mission_.arena.min_W[i];
+      sp.geofence_max_m[static_cast<std::size_t>(i)] = mission_.arena.max_W[i];
+    }
+    judge = safety::plan_certifier(sp, vehicle_, mission_.obstacles, pp.certify_tracking_margin_m);
+  }
+  planned_ = planner::plan(p, pp, vehicle_, judge);
   traj_t0_s_ = t_s;
   tau_s_ = 0.0;
   last_t_s_ = t_s;

@@ -68,7 +68,8 @@ NmpcParams default_preset() {
 }
 
 // Trajectory tracking: the planner's time-optimal trajectory (thrust margin 0.85, keep-out
-// margin 0.15 m beyond the NMPC's 0.12 and the monitor's 0.05, a brake leg to rest) tracked
+// margin 0.15 m beyond the NMPC's 0.12 and the monitor's 0.05, a brake leg to rest,
+// stoppable and certified by the monitor's rule) tracked
 // in states and inputs; no obstacle penalty (the keep-outs are hard constraints already).
 NmpcParams fast_preset() {
   NmpcParams p = default_preset();
@@ -82,10 +83,14 @@ NmpcParams fast_preset() {
   p.ocp.terminal_factor = 2.0;
   p.ocp.obstacle_gain = 0.0;
   p.planner.keep_out_margin_m = 0.15;
-  p.planner.pass_tolerance_m = 0.05;
-  // Not stoppable (PlannerParams::stoppable): the monitor's fallback is not the ideal brake
-  // the constraint bounds (it takes ~0.5 s to take back a 60° tilt), so the constraint costs
-  // 25-40 % of the time and the monitor still vetoes (see issue 18's note).  // tracking error up to 0.10 m still passes within the 0.15 m acceptance
+  p.planner.pass_tolerance_m = 0.05;  // tracking error up to 0.10 m still passes within the 0.15 m acceptance
+  // Stoppable (the monitor's brake, world::BrakeModel, stops inside the fence from every
+  // node, 0.15 m short of it: room for the tracking error at speed) and certified by the
+  // monitor's own rule before it is flown (0.05 m of stop margin drew 37 vetoes on scene 2
+  // from a certified plan: the vehicle ran 0.1 m off it towards the fence at 4.4 m/s).
+  p.planner.stoppable = true;
+  p.planner.stop_margin_m = 0.15;
+  p.reference.certify = true;
   return p;
 }
 

@@ -203,6 +203,10 @@ struct ReferenceParams {
   // trajectory: re-time the reference to the point of the trajectory closest to the vehicle
   // (never backwards, at most 50 ms ahead of the clock); off: indexed by the clock alone.
   bool retime = true;
+  // trajectory: plan until the safety monitor's rollout rule (participants/lib/safety, with
+  // its default settings and the mission's arena as the geofence) certifies the plan at
+  // every 10 ms (planner certify_* rounds); a plan it still refuses is flown all the same.
+  bool certify = false;
   // Fly through intermediate targets: once the previous plan passes within capture_radius_m
   // of the current target (closest node k*), nodes after k* reference the next target,
   // node k* gets gate_weight × the position weight, and the velocity weight of nodes up to
@@ -221,6 +225,7 @@ struct ReferenceParams {
     v("mode", mode, one_of({"target", "trajectory"}));
     v("replan_distance_m", replan_distance_m, greater_than(0.0));
     v("retime", retime);
+    v("certify", certify);
     v("pass_through", pass_through);
     v("capture_radius_m", capture_radius_m, greater_than(0.0));
     v("gate_weight", gate_weight, at_least(0.0));

@@ -128,11 +128,12 @@ TEST(SafetyClosedLoop, GivenControllerStopsMidFlightWhenMonitorTicksThenVehicleB
   EXPECT_TRUE(loop.last.reasons & (kControllerDead | kProposalStale));
   EXPECT_LT(loop.speed(), 0.1);
   EXPECT_LT((loop.p() - loop.monitor.hold_point()).norm(), 0.15);
-  // Held where it stopped: ahead, within the braking distance (the deadline at speed, the
-  // jerk ramp, v²/2a), not pulled back to where the controller stopped.
+  // Held where it stopped: ahead, within the braking distance (world::BrakeModel: the
+  // deadline and the turn at speed, the jerk ramp, v²/2a), not pulled back to where the
+  // controller stopped.
   const SafetyParams sp;
-  const double a = sp.brake_acc_mps2, j = sp.brake_jerk_mps3;
-  const double braking = v_at_stop * (sp.proposal_timeout_s + a / j) + v_at_stop * v_at_stop / (2 * a);
+  const world::BrakeModel brake{sp.brake_acc_mps2, sp.brake_jerk_mps3, sp.proposal_timeout_s};
+  const double braking = brake.stop_distance_m(v_at_stop);
   const Eigen::Vector3d ahead = loop.monitor.hold_point() - p_at_stop;
   EXPECT_GT(ahead.dot(v_dir), 0.5 * braking) << ahead.transpose();
   EXPECT_LT(ahead.norm(), braking + 0.1) << ahead.transpose();

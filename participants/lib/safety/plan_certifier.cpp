@@ -1,0 +1,39 @@
+#include "participants/lib/safety/plan_certifier.hpp"
+
+namespace vlrr::safety {
+
+std::vector<planner::Refusal> planner_refusals(const PathCertification& c) {
+  std::vector<planner::Refusal> out;
+  for (std::size_t i = 0; i < c.refused_s.size(); ++i) {
+    const std::uint32_t r = i < c.refused_reasons.size() ? c.refused_reasons[i] : 0u;
+    planner::Refusal f;
+    f.from_s = c.refused_s[i].first;
+    f.to_s = c.refused_s[i].second;
+    f.keep_out = (r & (kKeepOut | kPathKeepOut)) != 0;
+    f.fence = (r & kGeofence) != 0;
+    if (!f.keep_out && !f.fence) f.keep_out = f.fence = true;
+    out.push_back(f);
+  }
+  return out;
+}
+
+PathCertification certify_trajectory(const Rules& rules, const planner::Trajectory& t, double dt_s) {
+  return certify_plan(rules, [&t](double s) { return std::make_pair(t.state_at(s), t.input_at(s)); }, t.duration_s(),
+                      dt_s);
+}
+
+planner::Certifier plan_certifier(const SafetyParams& sp_in, const models::VehicleParams& vp,
+                                  const std::vector<world::Obstacle>& obstacles, double tracking_margin_m,
+                                  double dt_s) {
+  SafetyParams sp = sp_in;
+  sp.keep_out_margin_m += tracking_margin_m;
+  for (std::size_t i = 0; i < 2; ++i) {
+    sp.geofence_min_m[i] += tracking_margin_m;
+    sp.geofence_max_m[i] -= tracking_margin_m;
+  }
+  auto rules = std::make_shared<Rules>(sp, vp);
+  rules->set_obstacles(obstacles);
+  return [rules, dt_s](const planner::Trajectory& t) { return planner_refusals(certify_trajectory(*rules, t, dt_s)); };
+}
+
+}  // namespace vlrr::safety
