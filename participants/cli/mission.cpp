@@ -56,8 +56,8 @@ double median_of(std::vector<double> v) {
 MissionResult run_mission(const MissionOptions& opt, Shutdown& shutdown) {
   if (opt.controller != "nmpc" && opt.controller != "autopilot")
     throw ConfigError("--controller: expected nmpc or autopilot, got '" + opt.controller + "'");
-  if (opt.preset != "paper" && opt.preset != "default")
-    throw ConfigError("--preset: expected paper or default, got '" + opt.preset + "'");
+  if (opt.preset != "paper" && opt.preset != "default" && opt.preset != "fast")
+    throw ConfigError("--preset: expected paper, default or fast, got '" + opt.preset + "'");
   const Scene scene = load_scene(opt.scene_path);
   const models::VehicleParams vehicle;
   MissionResult r;

@@ -24,9 +24,15 @@ struct NmpcNodeConfig {
 class NmpcNode {
  public:
   NmpcNode(const NodeContext& ctx, const NmpcNodeConfig& cfg)
-      : node_(ctx, cfg.node, cfg.vehicle, std::make_unique<NmpcController>(cfg.nmpc, cfg.vehicle), cfg.nmpc.preset) {}
+      : node_(ctx, cfg.node, cfg.vehicle, std::make_unique<NmpcController>(realtime(cfg.nmpc), cfg.vehicle),
+              cfg.nmpc.preset) {}
 
  private:
+  // A node runs in real time: its control loop never waits for the planner.
+  static NmpcParams realtime(NmpcParams p) {
+    p.reference.plan_async = true;
+    return p;
+  }
   control::ControllerNode node_;
 };
 

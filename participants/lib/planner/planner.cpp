@@ -65,6 +65,23 @@ LegSetup base_setup(const Problem& p, const std::vector<int>& order, const Plann
   return s;
 }
 
+// A start that cannot stop inside the fence (a replan at speed near it): the first
+// leg's stopping points are let out by the start's excess (and what the turn adds), fading
+// to none, else no node 1 could satisfy them. Call once s.M is final.
+void let_out_start(LegSetup& s, const Problem& p) {
+  if (!s.stoppable) return;
+  const Eigen::Vector2d v = p.start.segment<2>(models::kV);
+  const Eigen::Vector2d stop = p.start.head<2>() + v * (s.stop_lead_s + v.norm() / (2.0 * s.stop_accel_mps2));
+  const double excess = std::max({0.0, (s.stop_lo - stop).maxCoeff(), (stop - s.stop_hi).maxCoeff()});
+  if (!(excess > 0.0)) return;
+  const int fade = std::max(1, s.M);
+  if (s.fence_extra_m.size() < static_cast<std::size_t>(fade + 1)) s.fence_extra_m.resize(static_cast<std::size_t>(fade + 1), 0.0);
+  // While it turns round its stopping point still moves out, by about speed · lead.
+  const double out = excess + v.norm() * s.stop_lead_s + 0.01;
+  for (int n = 0; n <= fade; ++n)
+    s.fence_extra_m[static_cast<std::size_t>(n)] -= out * (1.0 - static_cast<double>(n) / fade);
+}
+
 // The attitude whose body z axis points along f (yaw zero).
 Eigen::Vector4d thrust_attitude(const Eigen::Vector3d& f) {
   const double n = f.norm();
@@ -231,6 +248,7 @@ Trajectory plan_point_mass(const Problem& p, const std::vector<int>& order, cons
                            const models::VehicleParams& vp, SolveStats* stats) {
   LegSetup s = base_setup(p, order, pp, vp);
   s.M = pp.point_mass_nodes_per_leg;
+  let_out_start(s, p);
   s.ldl = pp.point_mass_linear_solver == "ldl";
   const auto model = detail::point_mass_model(vp, pp.thrust_margin, pp.tilt_max_deg, pp.velocity_max_mps);
   const double a = level_accel(pp, vp);
@@ -269,6 +287,7 @@ Trajectory plan_full(const Problem& p, const std::vector<int>& order, const Traj
     s.keep_out_extra_m = margins->keep_out_m;
     s.fence_extra_m = margins->fence_m;
   }
+  let_out_start(s, p);
   const auto model = detail::quadrotor_model(vp, pp.thrust_margin, pp.tilt_max_deg, pp.rate_max_rps,
                                              pp.yaw_rate_max_rps, pp.velocity_max_mps);
   s.x0 = p.start;

@@ -243,5 +243,28 @@ TEST(Planner, GivenAJudgeThatRefusesCloseNodes_WhenPlannedWithIt_ThenTheRoundsMo
   EXPECT_LT(r.planned_s, 1.3 * plain.planned_s);
 }
 
+// A replan at speed towards the fence: the start itself cannot stop inside the stopping
+// box, so without the let-out of the first nodes no node 1 would exist; with it the plan
+// turns away and every later node is stoppable again.
+TEST(Planner, GivenStoppableAndAStartThatCannotStopInside_WhenPlanned_ThenItStillPlansAndTheRestIsStoppable) {
+  const models::VehicleParams vp;
+  PlannerParams pp;
+  pp.stoppable = true;
+  Problem p = scene_problem("scene1.yaml");
+  p.start = models::hover_state(Eigen::Vector3d(-1.6, 1.7, 1.0));
+  p.start(models::kV + 1) = 2.0;  // 2 m/s towards the fence at y = 2.5: the bound stops it at 2.27 > 2.19
+  p.targets_W = {Eigen::Vector3d(-1.76, 1.5, 1.0)};
+  const PlanResult r = plan(p, pp, vp);
+  ASSERT_TRUE(r.ok()) << r.reason;
+  const world::BrakeModel brake{pp.stop_accel_mps2, pp.stop_jerk_mps3, pp.stop_reaction_s, pp.stop_turn_s};
+  const double hi = p.arena.max_W.y() - vp.radius_m - pp.stop_margin_m;
+  const std::size_t half = static_cast<std::size_t>(pp.nodes_per_leg);
+  for (std::size_t n = half; n < r.full.x.size(); ++n) {
+    const Eigen::Vector2d v = r.full.x[n].segment<2>(models::kV);
+    const double stop_y = r.full.x[n](1) + (v.norm() > 1e-9 ? v.y() / v.norm() : 0.0) * brake.stop_distance_m(v.norm());
+    EXPECT_LE(stop_y, hi + 2e-3) << "node " << n;
+  }
+}
+
 }  // namespace
 }  // namespace vlrr::planner

@@ -1,6 +1,7 @@
 #include "participants/nmpc/core/controller.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -12,6 +13,8 @@ namespace vlrr::nmpc {
 using models::kP;
 // A trajectory is flown at least this long before it is replanned (no replan per tick).
 constexpr double kMinReplanIntervalS = 0.5;
+// A plan that found no solution is asked for again after this, from where the vehicle is.
+constexpr double kRetryNoSolutionS = 1.0;
 
 NmpcController::NmpcController(const NmpcParams& params, const models::VehicleParams& vehicle)
     : params_(params),
@@ -41,10 +44,12 @@ void NmpcController::set_mission(const control::Mission& mission, const models::
   planned_ = planner::PlanResult{};
   hold_only_ = false;
   replans_ = 0;
+  ++plan_generation_;  // a plan still in flight is for the old mission
   plan_pending_ = params_.reference.mode == "trajectory";
 }
 
-void NmpcController::plan_trajectory(double t_s, const models::State& x) {
+bool NmpcController::plan_trajectory(double t_s, const models::State& x) {
+  if (plan_future_.valid()) return false;  // one plan in flight at a time
   planner::Problem p;
   p.start = x;
   const auto& ordered = sequencer_.ordered();
@@ -62,13 +67,45 @@ void NmpcController::plan_trajectory(double t_s, const models::State& x) {
     }
     judge = safety::plan_certifier(sp, vehicle_, mission_.obstacles, pp.certify_tracking_margin_m);
   }
-  planned_ = planner::plan(p, pp, vehicle_, judge);
-  traj_t0_s_ = t_s;
+  if (!params_.reference.plan_async) {
+    use_plan(planner::plan(p, pp, vehicle_, judge), t_s, x);
+    return true;
+  }
+  // Everything by value: the worker shares nothing with the control loop.
+  plan_future_ = std::async(std::launch::async, [p, pp, vp = vehicle_, judge] { return planner::plan(p, pp, vp, judge); });
+  plan_t_req_s_ = t_s;
+  plan_x_req_ = x;
+  plan_future_generation_ = plan_generation_;
+  return true;
+}
+
+bool NmpcController::adopt_plan(double t_s) {
+  (void)t_s;
+  if (!plan_future_.valid() || plan_future_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return false;
+  planner::PlanResult r;
+  try {
+    r = plan_future_.get();
+  } catch (const std::exception& e) {  // Ipopt could not start: say so, and hold
+    r = planner::PlanResult{};
+    r.status = planner::PlanStatus::kNoSolution;
+    r.reason = std::string("the planner failed: ") + e.what();
+  }
+  if (plan_future_generation_ != plan_generation_) {  // for an earlier mission: ask again
+    plan_pending_ = true;
+    return false;
+  }
+  use_plan(std::move(r), plan_t_req_s_, plan_x_req_);
+  return true;
+}
+
+void NmpcController::use_plan(planner::PlanResult result, double t_req_s, const models::State& x_req) {
+  planned_ = std::move(result);
+  traj_t0_s_ = t_req_s;
   tau_s_ = 0.0;
-  last_t_s_ = t_s;
+  last_t_s_ = t_req_s;
   hold_only_ = !planned_.ok();
   if (hold_only_) {
-    hold_W_ = x.segment<3>(kP);
+    hold_W_ = x_req.segment<3>(kP);
     hold_text_ = std::string("mission cannot be flown: ") + planner::plan_status_text(planned_.status) + ": " +
                  planned_.reason + "; holding";
   }
@@ -90,6 +127,11 @@ void NmpcController::trajectory_reference(double t_s, const models::State& x) {
   auto& R = ref_;
   const planner::Trajectory& tr = planned_.full;
   if (hold_only_ || tr.empty()) {
+    // No solution from where it was (e.g. a replan at speed): asked again from here, at
+    // most every kRetryNoSolutionS, while targets are left.
+    if (hold_only_ && planned_.status == planner::PlanStatus::kNoSolution && !sequencer_.complete() &&
+        t_s - traj_t0_s_ >= kRetryNoSolutionS && plan_trajectory(t_s, x))
+      ++replans_;
     hold_reference();
     return;
   }
@@ -111,10 +153,12 @@ void NmpcController::trajectory_reference(double t_s, const models::State& x) {
   last_t_s_ = t_s;
   const double t_rel = tau_s_;
   const double off = (tr.state_at(t_rel).segment<3>(kP) - x.segment<3>(kP)).norm();
-  if (!sequencer_.complete() && (off > params_.reference.replan_distance_m || t_rel > tr.duration_s()) &&
-      t_s - traj_t0_s_ >= kMinReplanIntervalS) {
+  // (Re-timed, t_rel stops at the trajectory's end while the vehicle hovers there: the end
+  // counts as over.)
+  if (!sequencer_.complete() && (off > params_.reference.replan_distance_m || t_rel >= tr.duration_s() - 1e-3) &&
+      t_s - traj_t0_s_ >= kMinReplanIntervalS && !plan_future_.valid()) {
     ++replans_;
-    plan_trajectory(t_s, x);
+    plan_trajectory(t_s, x);  // async: the current trajectory is flown until the new one is ready
     if (hold_only_ || planned_.full.empty()) {
       hold_reference();
       return;
@@ -138,10 +182,8 @@ void NmpcController::trajectory_reference(double t_s, const models::State& x) {
 
 void NmpcController::build_reference(double t_s, const models::State& x) {
   if (params_.reference.mode == "trajectory") {
-    if (plan_pending_) {
-      plan_pending_ = false;
-      plan_trajectory(t_s, x);
-    }
+    if (params_.reference.plan_async) adopt_plan(t_s);
+    if (plan_pending_ && plan_trajectory(t_s, x)) plan_pending_ = false;
     trajectory_reference(t_s, x);
     return;
   }
@@ -247,6 +289,8 @@ models::Input NmpcController::update(double t_s, const models::State& x) {
     if (last_.usable) {
       u = solver_->plan().u.front();
       status_.text = hold_only_ ? hold_text_ + "; " + last_.text : last_.text;
+      if (params_.reference.mode == "trajectory" && planned_.full.empty() && !hold_only_)
+        status_.text = "planning the trajectory (hovering); " + status_.text;
       if (params_.validate_every > 0 && cvode_ && solves_ % params_.validate_every == 0) {
         status_.validation_error_m = validate_plan_cvode(*cvode_, x0, solver_->plan());
         if (!(status_.validation_error_m <= params_.validation_warn_m)) {

@@ -10,6 +10,7 @@
 //   safety net and is flagged ("clamped" in the status text).
 #pragma once
 
+#include <future>
 #include <memory>
 #include <string>
 #include <vector>
@@ -46,7 +47,11 @@ class NmpcController : public control::Controller {
   void build_reference(double t_s, const models::State& x);
   // reference.mode trajectory: plans from x through the targets not reached yet (the
   // vehicle holds where it is when the mission cannot be flown), and fills ref_ from it.
-  void plan_trajectory(double t_s, const models::State& x);
+  // False when it could not start (a plan in flight).
+  bool plan_trajectory(double t_s, const models::State& x);
+  // plan_async: the plan in flight is adopted when ready (false while it is still running).
+  bool adopt_plan(double t_s);
+  void use_plan(planner::PlanResult result, double t_req_s, const models::State& x_req);
   void trajectory_reference(double t_s, const models::State& x);
   void hold_reference();  // every node at hold_W_, no trajectory terms
   models::Input fallback(double t_s, const std::string& why);
@@ -74,6 +79,12 @@ class NmpcController : public control::Controller {
   bool hold_only_ = false;     // the mission cannot be flown: hover where it was set
   std::string hold_text_;      // ... and why (in every status while holding)
   int replans_ = 0;
+  // plan_async: at most one plan in flight, asked for at plan_t_req_s_ from plan_x_req_;
+  // a result for an earlier mission (generation) is dropped.
+  std::future<planner::PlanResult> plan_future_;
+  double plan_t_req_s_ = 0.0;
+  models::State plan_x_req_ = models::hover_state();
+  int plan_generation_ = 0, plan_future_generation_ = -1;
 
  public:
   const planner::PlanResult& planned() const { return planned_; }

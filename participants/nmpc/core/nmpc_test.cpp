@@ -11,11 +11,13 @@
 #include <IpReturnCodes.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <ostream>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "participants/common/config.hpp"
@@ -837,6 +839,38 @@ TEST(Controller, GivenTrajectoryModeWhenMissionSetThenTheReferenceIsThePlannedTr
   models::State want = by_clock.planned().full.state_at(0.05);
   models::normalize_quaternion(want);
   EXPECT_LT((by_clock.reference().x.front() - want).norm(), 1e-9);
+}
+
+// A real-time node plans on a worker thread: the control loop answers at once (a hover
+// where the plan was asked for, status "planning"), then flies the plan when it is ready,
+// re-timed from where it was asked for.
+TEST(Controller, GivenAsyncPlanningWhenMissionSetThenItHoversUntilThePlanIsReadyThenFliesIt) {
+  const models::VehicleParams vp;
+  NmpcParams p = uncapped(nmpc_preset("fast"));
+  p.reference.plan_async = true;
+  NmpcController ctl(p, vp);
+  const models::State x0 = models::hover_state(Eigen::Vector3d(0.0, 0.0, 1.0));
+  ctl.set_mission(one_target_mission(), x0);
+  const models::Input u0 = ctl.update(0.0, x0);
+  expect_within_limits(u0, vp);
+  EXPECT_TRUE(ctl.planned().full.empty());  // not waited for
+  EXPECT_NE(ctl.status().text.find("planning"), std::string::npos) << ctl.status().text;
+  EXPECT_LT((ctl.reference().p_W.back() - x0.segment<3>(kP)).norm(), 1e-12);  // hovers where it was
+  double t = 0.0;
+  while (ctl.planned().full.empty() && t < 60.0) {  // wall time for the worker; the clock for the loop
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    t += 0.01;
+    ctl.update(t, x0);
+  }
+  ASSERT_TRUE(ctl.planned().ok()) << ctl.planned().reason;
+  EXPECT_EQ(ctl.status().text.find("planning"), std::string::npos) << ctl.status().text;
+  double fastest = 0.0;  // the reference is the trajectory now
+  for (const auto& x : ctl.reference().x) fastest = std::max(fastest, x.segment<3>(models::kV).norm());
+  EXPECT_GT(fastest, 0.5);
+  // A new mission while nothing is in flight plans again; the old plan is not kept.
+  ctl.set_mission(one_target_mission(), x0);
+  ctl.update(t + 0.01, x0);
+  EXPECT_TRUE(ctl.planned().full.empty());
 }
 
 TEST(Controller, GivenTrajectoryModeWhenATargetIsInsideAKeepOutThenItHoldsAndSaysWhy) {

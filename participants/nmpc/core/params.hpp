@@ -207,6 +207,10 @@ struct ReferenceParams {
   // its default settings and the mission's arena as the geofence) certifies the plan at
   // every 10 ms (planner certify_* rounds); a plan it still refuses is flown all the same.
   bool certify = false;
+  // trajectory: plan on a worker thread and keep flying (the last trajectory, or a hover
+  // where the plan was asked for) until it is ready: what a real-time node must do (the
+  // DDS node sets it; a lockstep flight plans synchronously, so it is deterministic).
+  bool plan_async = false;
   // Fly through intermediate targets: once the previous plan passes within capture_radius_m
   // of the current target (closest node k*), nodes after k* reference the next target,
   // node k* gets gate_weight × the position weight, and the velocity weight of nodes up to
@@ -226,6 +230,7 @@ struct ReferenceParams {
     v("replan_distance_m", replan_distance_m, greater_than(0.0));
     v("retime", retime);
     v("certify", certify);
+    v("plan_async", plan_async);
     v("pass_through", pass_through);
     v("capture_radius_m", capture_radius_m, greater_than(0.0));
     v("gate_weight", gate_weight, at_least(0.0));
