@@ -1,6 +1,7 @@
 // vlrr scene render | perception eval | perception detect.
 #include <opencv2/imgcodecs.hpp>
 
+#include <fstream>
 #include <iostream>
 
 #include "participants/cli/commands.hpp"
@@ -46,6 +47,26 @@ void add_perception_commands(CLI::App& app, Context& ctx) {
       const Scene s = load_scene(a->scenes.front());
       write_image(a->out, perception::render_scene(s, render_options(a->render_file), a->seed));
       std::cout << "wrote " << a->out << "\n";
+      return 0;
+    });
+  });
+
+  // The random scenes of `vlrr bench mission --random N --seed S` are seeds S .. S+N-1.
+  CLI::App* rnd = scene->add_subcommand("random", "a random scene as YAML (bench mission --random's scene of a seed)");
+  rnd->add_option("--seed", a->seed, "seed (bench mission --random N --seed S flies S .. S+N-1)");
+  rnd->add_option("--out", a->out, "file to write (default: stdout)");
+  rnd->callback([&ctx, a] {
+    guarded(ctx, "vlrr scene random", [&] {
+      Scene s = random_scene(RandomSceneOptions{}, a->seed);
+      s.name = "random-seed" + std::to_string(a->seed);
+      const std::string text = dump_config(s) + "\n";
+      if (a->out.empty()) {
+        std::cout << text;
+      } else {
+        std::ofstream f(a->out);
+        if (!(f << text)) throw std::runtime_error("cannot write " + a->out);
+        std::cout << "wrote " << a->out << "\n";
+      }
       return 0;
     });
   });

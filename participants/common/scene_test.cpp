@@ -166,6 +166,19 @@ TEST(Scene, GivenSeedWhenRandomSceneThenValidSpacedAndDeterministic) {
   EXPECT_NE(scene_to_yaml(a), scene_to_yaml(c));
 }
 
+// `vlrr scene random --seed S` writes dump_config of the scene: it loads back the same.
+TEST(Scene, GivenARandomSceneWhenWrittenAsYamlAndLoadedThenTheSameScene) {
+  const Scene a = random_scene(RandomSceneOptions{}, 17);
+  const Scene b = load_scene_string(dump_config(a), "random17.yaml");
+  EXPECT_EQ(dump_config(b), dump_config(a));
+  ASSERT_EQ(b.targets.size(), a.targets.size());
+  ASSERT_EQ(b.obstacles.size(), a.obstacles.size());
+  for (std::size_t i = 0; i < a.targets.size(); ++i) {
+    EXPECT_DOUBLE_EQ(b.targets[i].x, a.targets[i].x);
+    EXPECT_DOUBLE_EQ(b.targets[i].y, a.targets[i].y);
+  }
+}
+
 TEST(Scene, GivenImpossibleSpacingWhenRandomSceneThenError) {
   RandomSceneOptions o;
   o.targets = 20;

@@ -311,6 +311,7 @@ void certify_plan(const Problem& p, const PlannerParams& pp, const models::Vehic
   const std::size_t nodes = r.full.t_s.size();
   NodeMargins m{std::vector<double>(nodes, 0.0), std::vector<double>(nodes, 0.0)};
   r.refusals = certify(r.full);
+  const double first_s = r.planned_s;
   for (r.certify_rounds = 0; !r.refusals.empty() && r.certify_rounds < pp.certify_rounds; ++r.certify_rounds) {
     for (const Refusal& f : r.refusals)
       for (std::size_t n = 1; n < nodes; ++n) {
@@ -324,7 +325,10 @@ void certify_plan(const Problem& p, const PlannerParams& pp, const models::Vehic
       }
     SolveStats fs;
     Trajectory next = plan_full(p, r.order, r.full, pp, vp, &fs, &m);
-    if (next.empty() || !fs.converged) break;  // keep the last plan that converged
+    // Keep the last plan that converged, and give up on rounds that cost more than
+    // certify_max_slowdown of the first plan's time (the margins chase a refusal the
+    // tightening cannot remove: better flown with the refusal, which the monitor brakes).
+    if (next.empty() || !fs.converged || next.pass_t_s.back() > pp.certify_max_slowdown * first_s) break;
     r.full = std::move(next);
     r.full_stats.solve_ms += fs.solve_ms;
     r.full_stats.iterations += fs.iterations;

@@ -83,6 +83,7 @@ struct PlannerParams {
   double certify_fence_step_m = 0.05;     // [m]
   double certify_lookback_s = 0.05;       // [s]
   double certify_lookahead_s = 0.30;      // [s]
+  double certify_max_slowdown = 1.25;     // [-] a round's plan slower than this × the first ends the rounds
   // [m] the judge's keep-outs and fence tightened by this (room for tracking error; 0: the
   // plan's own keep-out and stop margins, beyond the monitor's, are that room)
   double certify_tracking_margin_m = 0.0;
@@ -124,6 +125,7 @@ struct PlannerParams {
     v("certify_fence_step_m", certify_fence_step_m, at_least(0.0));
     v("certify_lookback_s", certify_lookback_s, at_least(0.0));
     v("certify_lookahead_s", certify_lookahead_s, at_least(0.0));
+    v("certify_max_slowdown", certify_max_slowdown, at_least(1.0));
     v("certify_tracking_margin_m", certify_tracking_margin_m, at_least(0.0));
     v("brake_weight", brake_weight, at_least(0.0));
     v("smoothing", smoothing, at_least(0.0));

@@ -6,6 +6,14 @@
 #include <cstdio>
 #include <limits>
 
+#ifdef __linux__
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <cerrno>
+#endif
+
 #include "participants/lib/safety/plan_certifier.hpp"
 
 namespace vlrr::nmpc {
@@ -15,6 +23,33 @@ using models::kP;
 constexpr double kMinReplanIntervalS = 0.5;
 // A plan that found no solution is asked for again after this, from where the vehicle is.
 constexpr double kRetryNoSolutionS = 1.0;
+// A plan with no solution is tried once more with targets passed within this [m].
+constexpr double kRelaxedPassToleranceM = 0.10;
+
+// The calling thread's nice value raised by `by` (Linux: per thread); best effort.
+static void lower_thread_priority(int by) {
+#ifdef __linux__
+  if (by <= 0) return;
+  const auto tid = static_cast<id_t>(::syscall(SYS_gettid));
+  errno = 0;
+  const int now = ::getpriority(PRIO_PROCESS, tid);
+  if (errno == 0) (void)::setpriority(PRIO_PROCESS, tid, std::min(19, now + by));
+#else
+  (void)by;
+#endif
+}
+
+// The plan; when the solver finds none, once more with the targets' tolerance widened to
+// relaxed_pass_tolerance_m (a tight tolerance makes some missions unsolvable in time).
+static planner::PlanResult plan_with_fallback(const planner::Problem& p, const planner::PlannerParams& pp,
+                                              const models::VehicleParams& vp, const planner::Certifier& judge) {
+  planner::PlanResult r = planner::plan(p, pp, vp, judge);
+  if (r.status != planner::PlanStatus::kNoSolution || pp.pass_tolerance_m >= kRelaxedPassToleranceM) return r;
+  planner::PlannerParams relaxed = pp;
+  relaxed.pass_tolerance_m = kRelaxedPassToleranceM;
+  planner::PlanResult second = planner::plan(p, relaxed, vp, judge);
+  return second.ok() ? second : r;
+}
 
 NmpcController::NmpcController(const NmpcParams& params, const models::VehicleParams& vehicle)
     : params_(params),
@@ -68,11 +103,15 @@ bool NmpcController::plan_trajectory(double t_s, const models::State& x) {
     judge = safety::plan_certifier(sp, vehicle_, mission_.obstacles, pp.certify_tracking_margin_m);
   }
   if (!params_.reference.plan_async) {
-    use_plan(planner::plan(p, pp, vehicle_, judge), t_s, x);
+    use_plan(plan_with_fallback(p, pp, vehicle_, judge), t_s, x);
     return true;
   }
-  // Everything by value: the worker shares nothing with the control loop.
-  plan_future_ = std::async(std::launch::async, [p, pp, vp = vehicle_, judge] { return planner::plan(p, pp, vp, judge); });
+  // Everything by value: the worker shares nothing with the control loop. It runs at a
+  // lower priority (nice + plan_nice) so the control loop's solves take the cores first.
+  plan_future_ = std::async(std::launch::async, [p, pp, vp = vehicle_, judge, nice = params_.reference.plan_nice] {
+    lower_thread_priority(nice);
+    return plan_with_fallback(p, pp, vp, judge);
+  });
   plan_t_req_s_ = t_s;
   plan_x_req_ = x;
   plan_future_generation_ = plan_generation_;

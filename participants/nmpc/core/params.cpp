@@ -84,6 +84,8 @@ NmpcParams fast_preset() {
   p.ocp.obstacle_gain = 0.0;
   p.planner.keep_out_margin_m = 0.15;
   p.planner.pass_tolerance_m = 0.05;  // tracking error up to 0.10 m still passes within the 0.15 m acceptance
+  // (0.10 here missed targets in scenes 1 and 2, and replanned; but 0.05 makes the planner
+  // fragile: 1 of 3 random scenes found no plan within 20 s, issue 18's note)
   // Stoppable (the monitor's brake, world::BrakeModel, stops inside the fence from every
   // node, 0.15 m short of it: room for the tracking error at speed) and certified by the
   // monitor's own rule before it is flown (0.05 m of stop margin drew 37 vetoes on scene 2

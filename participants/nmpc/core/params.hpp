@@ -211,6 +211,7 @@ struct ReferenceParams {
   // where the plan was asked for) until it is ready: what a real-time node must do (the
   // DDS node sets it; a lockstep flight plans synchronously, so it is deterministic).
   bool plan_async = false;
+  int plan_nice = 10;  // the worker's nice value above the control loop's (0: the same)
   // Fly through intermediate targets: once the previous plan passes within capture_radius_m
   // of the current target (closest node k*), nodes after k* reference the next target,
   // node k* gets gate_weight × the position weight, and the velocity weight of nodes up to
@@ -231,6 +232,7 @@ struct ReferenceParams {
     v("retime", retime);
     v("certify", certify);
     v("plan_async", plan_async);
+    v("plan_nice", plan_nice, in_range(0, 19));
     v("pass_through", pass_through);
     v("capture_radius_m", capture_radius_m, greater_than(0.0));
     v("gate_weight", gate_weight, at_least(0.0));
