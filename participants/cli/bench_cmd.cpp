@@ -24,7 +24,7 @@ void add_bench_commands(CLI::App& app, Context& ctx) {
   struct Args {
     std::string preset = "default";
     std::string scene;
-    bool json = false;
+    bool json = false, sweep = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* bench = app.add_subcommand("bench", "benchmarks");
@@ -42,9 +42,16 @@ void add_bench_commands(CLI::App& app, Context& ctx) {
   nmpc->add_option("--scene", a->scene, "scene file; default: scenes/scene1.yaml of the source tree")
       ->check(CLI::ExistingFile);
   nmpc->add_flag("--json", a->json, "one JSON object on stdout");
+  nmpc->add_flag("--sweep", a->sweep, "solve time against the horizon (N 10-80) and the obstacle count (0-32)");
   nmpc->callback([&ctx, a] {
     guarded(ctx, "vlrr bench nmpc", [&] {
       const std::string scene = a->scene.empty() ? source_dir() + "/scenes/scene1.yaml" : a->scene;
+      if (a->sweep) {
+        if (a->preset == "all") throw ConfigError("--sweep: give one preset");
+        const nlohmann::json r = nmpc::bench_nmpc_sweep(a->preset, scene);
+        std::cout << (a->json ? r.dump() + "\n" : nmpc::bench_nmpc_sweep_table(r)) << std::flush;
+        return 0;
+      }
       const std::vector<std::string> presets =
           a->preset == "all" ? nmpc::nmpc_preset_names() : std::vector<std::string>{a->preset};
       nlohmann::json rows = nlohmann::json::array();

@@ -77,16 +77,20 @@ LockstepResult fly_lockstep(control::Controller& controller, const control::Miss
 }
 
 nlohmann::json bench_nmpc(const std::string& preset, const std::string& scene_path) {
-  const NmpcParams params = nmpc_preset(preset);
   const Scene scene = load_scene(scene_path);
+  return bench_nmpc_flight(nmpc_preset(preset), scene, mission_from_scene(scene));
+}
+
+nlohmann::json bench_nmpc_flight(const NmpcParams& params, const Scene& scene, const control::Mission& mission) {
   const models::VehicleParams vehicle;
   NmpcController ctl(params, vehicle);
   LockstepOptions opt;
   opt.record_trajectory = false;
-  const LockstepResult r = fly_lockstep(ctl, mission_from_scene(scene), start_state(scene), vehicle, opt);
+  const LockstepResult r = fly_lockstep(ctl, mission, start_state(scene), vehicle, opt);
   std::vector<double> it(r.iterations.begin(), r.iterations.end());
   nlohmann::json j;
-  j["preset"] = preset;
+  j["preset"] = params.preset;
+  j["obstacles"] = mission.obstacles.size();
   j["scene"] = scene.name;
   j["N"] = params.ocp.N;
   j["dt"] = params.ocp.dt_s;
@@ -105,6 +109,55 @@ nlohmann::json bench_nmpc(const std::string& preset, const std::string& scene_pa
                  {"collisions", r.collisions},
                  {"fallbacks", r.fallbacks}};
   return j;
+}
+
+nlohmann::json bench_nmpc_sweep(const std::string& preset, const std::string& scene_path) {
+  const Scene scene = load_scene(scene_path);
+  const control::Mission base = mission_from_scene(scene);
+  nlohmann::json out;
+  out["preset"] = preset;
+  out["scene"] = scene.name;
+  out["horizon"] = nlohmann::json::array();
+  for (int N : {10, 20, 40, 80}) {
+    NmpcParams p = nmpc_preset(preset);
+    p.ocp.N = N;
+    out["horizon"].push_back(bench_nmpc_flight(p, scene, base));
+  }
+  out["obstacles"] = nlohmann::json::array();
+  for (int count : {0, 2, 8, 32}) {
+    control::Mission m = base;
+    m.obstacles.resize(std::min(m.obstacles.size(), static_cast<std::size_t>(count)));
+    // The rest on a ring 1 m outside the arena: evaluated on every node, never binding.
+    const Eigen::Vector3d c = 0.5 * (m.arena.min_W + m.arena.max_W);
+    const double R = 0.5 * (m.arena.max_W - m.arena.min_W).head<2>().norm() + 1.0;
+    for (int k = static_cast<int>(m.obstacles.size()); k < count; ++k) {
+      const double a = 2.0 * M_PI * k / count;
+      m.obstacles.push_back({c.x() + R * std::cos(a), c.y() + R * std::sin(a), 0.10, 1.8});
+    }
+    out["obstacles"].push_back(bench_nmpc_flight(nmpc_preset(preset), scene, m));
+  }
+  return out;
+}
+
+std::string bench_nmpc_sweep_table(const nlohmann::json& j) {
+  std::ostringstream o;
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "NMPC solve-time sweep: preset %s, scene %s (one core, lockstep flights)\n",
+                j.value("preset", "").c_str(), j.value("scene", "").c_str());
+  o << buf;
+  std::snprintf(buf, sizeof buf, "  %-9s %5s %9s %9s %9s %9s %7s %9s %s\n", "sweep", "N", "obstacles", "median", "p99",
+                "max [ms]", "solves", "flight", "");
+  o << buf;
+  for (const char* part : {"horizon", "obstacles"})
+    for (const auto& r : j.at(part)) {
+      const auto& s = r.at("solve_ms");
+      const auto& f = r.at("flight");
+      std::snprintf(buf, sizeof buf, "  %-9s %5d %9d %9.3f %9.3f %9.3f %7d %8.2fs %s\n", part, r.value("N", 0),
+                    r.value("obstacles", 0), s.value("median", 0.0), s.value("p99", 0.0), s.value("max", 0.0),
+                    r.value("solves", 0), f.value("flight_s", 0.0), f.value("completed", false) ? "" : "NOT completed");
+      o << buf;
+    }
+  return o.str();
 }
 
 std::string bench_nmpc_table(const nlohmann::json& j) {

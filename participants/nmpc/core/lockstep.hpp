@@ -17,6 +17,7 @@
 #include "models/plant.hpp"
 #include "participants/common/control.hpp"
 #include "participants/common/scene.hpp"
+#include "participants/nmpc/core/params.hpp"
 
 namespace vlrr::nmpc {
 
@@ -70,6 +71,17 @@ double percentile(std::vector<double> v, double q);
 // and flight {completed, flight_s, targets_reached, targets_total, min_clearance_m,
 // collisions, fallbacks}. Throws ConfigError for an unknown preset or a bad scene file.
 nlohmann::json bench_nmpc(const std::string& preset, const std::string& scene_path);
+// The same flight with these parameters (any N, obstacles as given by the mission).
+nlohmann::json bench_nmpc_flight(const NmpcParams& params, const Scene& scene, const control::Mission& mission);
+
+// `vlrr bench nmpc --sweep`: the preset's solve time (median, p99, max) against the horizon
+// length N (10, 20, 40, 80 at the preset's dt, the scene's obstacles) and against the
+// obstacle count (0, 2, 8, 32 at the preset's N: the scene's first obstacles, then ones on a
+// ring outside the arena that never bind, so only their rows cost). JSON: {"preset",
+// "scene", "horizon": [row...], "obstacles": [row...]}, each row the object of
+// bench_nmpc_flight plus "obstacles".
+nlohmann::json bench_nmpc_sweep(const std::string& preset, const std::string& scene_path);
+std::string bench_nmpc_sweep_table(const nlohmann::json& result);
 // The same JSON as a human table.
 std::string bench_nmpc_table(const nlohmann::json& result);
 
