@@ -30,7 +30,9 @@ namespace vlrr::autopilot {
 struct PlannerParams {
   double margin_m = 0.20;   // [m] keep-out = obstacle radius + vehicle radius + this
   int polygon_sides = 8;    // sides of the polygon circumscribing each keep-out circle
-  double arena_inset_m = 0.05;  // [m] detour points stay this far (plus the vehicle radius) inside the arena
+  // [m] detour points stay this far (plus the vehicle radius) inside the arena: 0.05 m left
+  // the cascade's overshoot no room, and the monitor vetoed scene 2's route 34-57 times
+  double arena_inset_m = 0.15;
   template <class V>
   void visit(V& v) {
     v("margin_m", margin_m, at_least(0.0));
