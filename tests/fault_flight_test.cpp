@@ -31,8 +31,7 @@ Scene scene1() { return load_scene(testing::source_dir() + "/scenes/scene1.yaml"
 
 SafetyParams params_for(const Scene& s) {
   SafetyParams sp;
-  sp.geofence_min_m = {s.arena.x[0], s.arena.y[0], s.arena.z[0]};
-  sp.geofence_max_m = {s.arena.x[1], s.arena.y[1], s.arena.z[1]};
+  sp.set_geofence(s.arena.box());
   return sp;
 }
 

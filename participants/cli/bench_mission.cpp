@@ -46,8 +46,7 @@ nlohmann::json fly(const Scene& scene, const std::string& name, const Options& o
   auto ctl = make_controller(name, vp);
   const control::Mission mission = nmpc::mission_from_scene(scene);
   safety::SafetyParams sp;
-  sp.geofence_min_m = {scene.arena.x[0], scene.arena.y[0], scene.arena.z[0]};
-  sp.geofence_max_m = {scene.arena.x[1], scene.arena.y[1], scene.arena.z[1]};
+  sp.set_geofence(scene.arena.box());
   safety::GatedOptions go;
   go.timeout_s = o.timeout_s;
   go.plant_seed = o.seed;

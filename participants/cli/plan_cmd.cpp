@@ -67,8 +67,7 @@ void write_csv(const std::string& path, const planner::Trajectory& t) {
 
 safety::SafetyParams monitor_params(const Scene& scene, const std::string& config) {
   safety::SafetyParams sp = config.empty() ? safety::SafetyParams{} : load_config_file<safety::SafetyParams>(config, "safety");
-  sp.geofence_min_m = {scene.arena.x[0], scene.arena.y[0], scene.arena.z[0]};
-  sp.geofence_max_m = {scene.arena.x[1], scene.arena.y[1], scene.arena.z[1]};
+  sp.set_geofence(scene.arena.box());
   return sp;
 }
 

@@ -78,6 +78,14 @@ struct SafetyParams {
   double blind_tilt_max_deg = 20.0;           // [deg] tilt allowed to brake the last known horizontal velocity
   autopilot::PilotParams fallback = emergency_pilot_params();  // the built-in controller
 
+  // The geofence of an arena box (a scene's or a mission's arena).
+  void set_geofence(const world::ArenaBox& arena) {
+    for (std::size_t i = 0; i < 3; ++i) {
+      geofence_min_m[i] = arena.min_W[static_cast<int>(i)];
+      geofence_max_m[i] = arena.max_W[static_cast<int>(i)];
+    }
+  }
+
   template <class V>
   void visit(V& v) {
     v("odom_timeout_s", odom_timeout_s, greater_than(0.0));

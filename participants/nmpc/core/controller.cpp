@@ -96,10 +96,7 @@ bool NmpcController::plan_trajectory(double t_s, const models::State& x) {
   planner::Certifier judge;
   if (params_.reference.certify) {
     safety::SafetyParams sp;  // the monitor's defaults, the mission's arena as its geofence
-    for (int i = 0; i < 3; ++i) {
-      sp.geofence_min_m[static_cast<std::size_t>(i)] = mission_.arena.min_W[i];
-      sp.geofence_max_m[static_cast<std::size_t>(i)] = mission_.arena.max_W[i];
-    }
+    sp.set_geofence(mission_.arena);
     judge = safety::plan_certifier(sp, vehicle_, mission_.obstacles, pp.certify_tracking_margin_m);
   }
   if (!params_.reference.plan_async) {
@@ -118,8 +115,7 @@ bool NmpcController::plan_trajectory(double t_s, const models::State& x) {
   return true;
 }
 
-bool NmpcController::adopt_plan(double t_s) {
-  (void)t_s;
+bool NmpcController::adopt_plan() {
   if (!plan_future_.valid() || plan_future_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return false;
   planner::PlanResult r;
   try {
@@ -221,7 +217,7 @@ void NmpcController::trajectory_reference(double t_s, const models::State& x) {
 
 void NmpcController::build_reference(double t_s, const models::State& x) {
   if (params_.reference.mode == "trajectory") {
-    if (params_.reference.plan_async) adopt_plan(t_s);
+    if (params_.reference.plan_async) adopt_plan();
     if (plan_pending_ && plan_trajectory(t_s, x)) plan_pending_ = false;
     trajectory_reference(t_s, x);
     return;

@@ -50,7 +50,7 @@ class NmpcController : public control::Controller {
   // False when it could not start (a plan in flight).
   bool plan_trajectory(double t_s, const models::State& x);
   // plan_async: the plan in flight is adopted when ready (false while it is still running).
-  bool adopt_plan(double t_s);
+  bool adopt_plan();
   void use_plan(planner::PlanResult result, double t_req_s, const models::State& x_req);
   void trajectory_reference(double t_s, const models::State& x);
   void hold_reference();  // every node at hold_W_, no trajectory terms
