@@ -1,5 +1,5 @@
 # Writes OUT (a .cpp) holding the text of every IDL file, so programs can read the
-# project's types at run time (participants/common/idl_schema.hpp). Called from idl/.
+# project's types at run time (participants/lib/base/idl_schema.hpp). Called from idl/.
 set(body "")
 foreach(idl ${IDL_FILES})
   file(READ ${IDL_ROOT}/${idl} text)

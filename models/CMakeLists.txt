@@ -11,7 +11,7 @@ vlrr_add_library(vlrr_models
     validate.cpp
     plant.cpp
   DEPS
-    vlrr_core
+    vlrr_base
     vlrr_world
     Eigen3::Eigen
     SUNDIALS::cvode_shared

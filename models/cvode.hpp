@@ -13,7 +13,7 @@
 #include <string>
 
 #include "models/quadrotor.hpp"
-#include "participants/common/config.hpp"
+#include "participants/lib/base/config.hpp"
 
 namespace vlrr::models {
 

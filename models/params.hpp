@@ -13,7 +13,7 @@
 
 #include <Eigen/Core>
 
-#include "participants/common/config.hpp"
+#include "participants/lib/base/config.hpp"
 
 namespace vlrr::models {
 

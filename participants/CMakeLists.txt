@@ -1,10 +1,7 @@
-# One folder per process; common/ is the runtime they all share.
-add_subdirectory(common)
-add_subdirectory(security)  # DDS-Security keystores (vlrr_dds applies them)
-if(NOT "models" IN_LIST VLRR_EXCLUDE)
-  add_subdirectory(lib)  # libraries shared by participants and the CLI (planner)
-endif()
-foreach(dir autopilot perception mocap_ingest nmpc safety_monitor simulator viz bag cli)
+# participants/: one folder per process (its main and its node), and lib/, the libraries they
+# and the CLI are built from.
+add_subdirectory(lib)
+foreach(dir autopilot perception mocap_ingest nmpc safety_monitor simulator viz cli)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt AND NOT dir IN_LIST VLRR_EXCLUDE)
     add_subdirectory(${dir})
   endif()

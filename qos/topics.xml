@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<!-- Data QoS of every topic, by profile name (the registry, participants/common/topics.cpp,
+<!-- Data QoS of every topic, by profile name (the registry, participants/lib/base/topics.cpp,
      says which topic uses which). Always loaded; the transport and discovery of a
      participant come from a second file chosen with -(-)qos (default.xml, local.xml, ...). -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">

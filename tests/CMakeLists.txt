@@ -1,5 +1,5 @@
 # tests/: multi-process DDS tests, playback and fault-injection tests, and their support.
-vlrr_add_library(vlrr_test_support SOURCES support/process.cpp DEPS vlrr_core Threads::Threads)
+vlrr_add_library(vlrr_test_support SOURCES support/process.cpp DEPS vlrr_base Threads::Threads)
 target_compile_definitions(vlrr_test_support PRIVATE VLRR_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                      VLRR_TEST_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 
@@ -37,7 +37,7 @@ if(TARGET vlrr-nmpc AND TARGET vlrr-autopilot AND TARGET vlrr-safety-monitor AND
                    vlrr-safety-monitor vlrr-perception vlrr-viz)
 endif()
 vlrr_add_test(test_deploy_files SOURCES deploy_files_test.cpp ${PROJECT_SOURCE_DIR}/participants/cli/deployment.cpp
-              DEPS vlrr_core vlrr_test_support tinyxml2::tinyxml2)
+              DEPS vlrr_base vlrr_test_support tinyxml2::tinyxml2)
 add_dependencies(test_deploy_files vlrr)
 if(TARGET vlrr-nmpc AND TARGET vlrr-safety-monitor AND TARGET vlrr-perception)
   # three hosts in network namespaces (needs root, ip, nft, iptables, ping); link delay by

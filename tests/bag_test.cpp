@@ -11,10 +11,10 @@
 #include <sstream>
 #include <nlohmann/json.hpp>
 
-#include "participants/bag/reader.hpp"
-#include "participants/common/dds.hpp"
-#include "participants/common/idl_schema.hpp"
-#include "participants/common/topics.hpp"
+#include "participants/lib/bag/reader.hpp"
+#include "participants/lib/dds/dds.hpp"
+#include "participants/lib/base/idl_schema.hpp"
+#include "participants/lib/base/topics.hpp"
 #include "std_msgs/msg/StringPubSubTypes.h"
 #include "tests/support/process.hpp"
 #include "tests/support/dds_options.hpp"

@@ -3,10 +3,10 @@
 // process, until SIGTERM. Usage: vlrr_dds_peer QOS_FILE
 #include <iostream>
 
-#include "participants/common/dds.hpp"
-#include "participants/common/idl_schema.hpp"
-#include "participants/common/shutdown.hpp"
-#include "participants/common/topics.hpp"
+#include "participants/lib/dds/dds.hpp"
+#include "participants/lib/base/idl_schema.hpp"
+#include "participants/lib/base/shutdown.hpp"
+#include "participants/lib/base/topics.hpp"
 #include "tests/support/type_names.hpp"
 
 int main(int argc, char** argv) {

@@ -5,10 +5,10 @@
 
 #include <cstring>
 
-#include "participants/common/config.hpp"
-#include "participants/common/dds.hpp"
-#include "participants/common/idl_schema.hpp"
-#include "participants/common/topics.hpp"
+#include "participants/lib/base/config.hpp"
+#include "participants/lib/dds/dds.hpp"
+#include "participants/lib/base/idl_schema.hpp"
+#include "participants/lib/base/topics.hpp"
 #include "tests/support/process.hpp"
 #include "tests/support/dds_options.hpp"
 #include "tests/support/type_names.hpp"

@@ -19,8 +19,8 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "participants/common/dds.hpp"
-#include "participants/common/topics.hpp"
+#include "participants/lib/dds/dds.hpp"
+#include "participants/lib/base/topics.hpp"
 #include "tests/support/process.hpp"
 #include "tests/support/dds_options.hpp"
 #include "tf2_msgs/msg/TFMessagePubSubTypes.h"

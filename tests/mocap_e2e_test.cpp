@@ -9,10 +9,10 @@
 
 #include "models/params.hpp"
 #include "nav_msgs/msg/OdometryPubSubTypes.h"
-#include "participants/common/clock.hpp"
-#include "participants/common/convert.hpp"
-#include "participants/common/dds.hpp"
-#include "participants/common/topics.hpp"
+#include "participants/lib/base/clock.hpp"
+#include "participants/lib/dds/convert.hpp"
+#include "participants/lib/dds/dds.hpp"
+#include "participants/lib/base/topics.hpp"
 #include "tests/support/process.hpp"
 #include "vlrr_msgs/msg/MotorCommandPubSubTypes.h"
 

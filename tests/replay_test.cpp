@@ -22,10 +22,10 @@
 #include <set>
 #include <thread>
 
-#include "participants/bag/reader.hpp"
-#include "participants/bag/writer.hpp"
-#include "participants/common/dds.hpp"
-#include "participants/common/topics.hpp"
+#include "participants/lib/bag/reader.hpp"
+#include "participants/lib/bag/writer.hpp"
+#include "participants/lib/dds/dds.hpp"
+#include "participants/lib/base/topics.hpp"
 #include "tests/support/process.hpp"
 #include "tests/support/dds_options.hpp"
 #include "vlrr_msgs/msg/MotorCommandPubSubTypes.h"

@@ -19,9 +19,9 @@
 #include <set>
 #include <thread>
 
-#include "participants/common/config.hpp"
-#include "participants/common/dds.hpp"
-#include "participants/common/ros_graph.hpp"
+#include "participants/lib/base/config.hpp"
+#include "participants/lib/dds/dds.hpp"
+#include "participants/lib/dds/ros_graph.hpp"
 #include "rmw_dds_common/iron/IronParticipantEntitiesInfoPubSubTypes.h"
 #include "rmw_dds_common/msg/ParticipantEntitiesInfoPubSubTypes.h"
 #include "tests/support/process.hpp"

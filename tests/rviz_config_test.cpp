@@ -4,8 +4,8 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
-#include "participants/common/dds.hpp"
-#include "participants/common/topics.hpp"
+#include "participants/lib/dds/dds.hpp"
+#include "participants/lib/base/topics.hpp"
 #include "tests/support/process.hpp"
 
 namespace vlrr {

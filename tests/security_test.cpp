@@ -17,10 +17,10 @@
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
-#include "participants/common/config.hpp"
-#include "participants/common/dds.hpp"
-#include "participants/common/security.hpp"
-#include "participants/common/topics.hpp"
+#include "participants/lib/base/config.hpp"
+#include "participants/lib/dds/dds.hpp"
+#include "participants/lib/dds/security.hpp"
+#include "participants/lib/base/topics.hpp"
 #include "tests/support/process.hpp"
 #include "tests/support/dds_options.hpp"
 #include "vlrr_msgs/msg/MotorCommandPubSubTypes.h"

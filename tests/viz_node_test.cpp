@@ -6,8 +6,8 @@
 
 #include "nav_msgs/msg/OdometryPubSubTypes.h"
 #include "nav_msgs/msg/PathPubSubTypes.h"
-#include "participants/common/dds.hpp"
-#include "participants/common/topics.hpp"
+#include "participants/lib/dds/dds.hpp"
+#include "participants/lib/base/topics.hpp"
 #include "sensor_msgs/msg/CompressedImagePubSubTypes.h"
 #include "tests/support/process.hpp"
 #include "tests/support/dds_options.hpp"

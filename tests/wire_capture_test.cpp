@@ -14,9 +14,9 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "participants/common/dds.hpp"
-#include "participants/common/idl_schema.hpp"
-#include "participants/common/topics.hpp"
+#include "participants/lib/dds/dds.hpp"
+#include "participants/lib/base/idl_schema.hpp"
+#include "participants/lib/base/topics.hpp"
 #include "tests/support/process.hpp"
 
 namespace vlrr {

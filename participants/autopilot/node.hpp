@@ -1,11 +1,11 @@
 // The autopilot participant's config and node (main.cpp only runs it): the shared
-// controller DDS node (participants/common/controller_node.hpp) around the control law.
+// controller DDS node (participants/lib/dds/controller_node.hpp) around the control law.
 #pragma once
 
 #include <memory>
 
-#include "participants/autopilot/core/autopilot_controller.hpp"
-#include "participants/common/controller_node.hpp"
+#include "participants/lib/autopilot/autopilot_controller.hpp"
+#include "participants/lib/dds/controller_node.hpp"
 
 namespace vlrr::autopilot {
 

@@ -1,5 +1,5 @@
 // vlrr bag record | info | play | bench: rosbag2-compatible recording and playback of any topic of
-// any type, as raw CDR. The format and the record/play cores are participants/bag (no
+// any type, as raw CDR. The format and the record/play cores are participants/lib/bag (no
 // DDS); this file owns the DDS entities: raw readers on every discovered writer's topic
 // (with QoS that matches what it offers), raw writers with each topic's recorded QoS.
 //
@@ -41,18 +41,18 @@
 #include <string>
 #include <vector>
 
-#include "participants/bag/player.hpp"
-#include "participants/bag/qos_yaml.hpp"
-#include "participants/bag/reader.hpp"
-#include "participants/bag/recorder.hpp"
+#include "participants/lib/bag/player.hpp"
+#include "participants/lib/bag/qos_yaml.hpp"
+#include "participants/lib/bag/reader.hpp"
+#include "participants/lib/bag/recorder.hpp"
 #include "participants/cli/commands.hpp"
-#include "participants/common/clock.hpp"
-#include "participants/common/config.hpp"
-#include "participants/common/dds.hpp"
-#include "participants/common/idl_schema.hpp"
-#include "participants/common/process.hpp"
-#include "participants/common/raw_type.hpp"
-#include "participants/common/topics.hpp"
+#include "participants/lib/base/clock.hpp"
+#include "participants/lib/base/config.hpp"
+#include "participants/lib/dds/dds.hpp"
+#include "participants/lib/base/idl_schema.hpp"
+#include "participants/lib/base/process.hpp"
+#include "participants/lib/dds/raw_type.hpp"
+#include "participants/lib/base/topics.hpp"
 #include "rosgraph_msgs/msg/ClockPubSubTypes.h"
 
 namespace vlrr::cli {

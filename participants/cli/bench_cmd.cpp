@@ -1,6 +1,6 @@
 // vlrr bench nmpc: the NMPC's solve times and closed-loop flight of a scene, per preset.
 //
-// One lockstep flight (participants/nmpc/core/lockstep.hpp: plant with drag, motor lag and
+// One lockstep flight (participants/lib/nmpc/lockstep.hpp: plant with drag, motor lag and
 // noise, 100 Hz control) of the scene per preset. Human table by default; with --json one
 // JSON object on stdout: for one preset the object of nmpc::bench_nmpc (keys preset, scene,
 // N, dt, hessian, solves, solve_ms {median, p99, max}, iterations {median, max}, flight
@@ -14,9 +14,9 @@
 #include <vector>
 
 #include "participants/cli/commands.hpp"
-#include "participants/common/config.hpp"
-#include "participants/nmpc/core/lockstep.hpp"
-#include "participants/nmpc/core/params.hpp"
+#include "participants/lib/base/config.hpp"
+#include "participants/lib/nmpc/lockstep.hpp"
+#include "participants/lib/nmpc/params.hpp"
 
 namespace vlrr::cli {
 

@@ -12,13 +12,13 @@
 
 #include "models/plant.hpp"
 #include "participants/cli/commands.hpp"
-#include "participants/autopilot/core/autopilot_controller.hpp"
-#include "participants/common/config.hpp"
-#include "participants/common/scene.hpp"
-#include "participants/nmpc/core/controller.hpp"
-#include "participants/nmpc/core/lockstep.hpp"
+#include "participants/lib/autopilot/autopilot_controller.hpp"
+#include "participants/lib/base/config.hpp"
+#include "participants/lib/scene/scene.hpp"
+#include "participants/lib/nmpc/controller.hpp"
+#include "participants/lib/nmpc/lockstep.hpp"
 #include "participants/lib/planner/planner.hpp"
-#include "participants/safety_monitor/core/gated_flight.hpp"
+#include "participants/lib/monitor/gated_flight.hpp"
 
 namespace vlrr::benchmission {
 

@@ -28,10 +28,10 @@
 #include "nav_msgs/msg/OdometryPubSubTypes.h"
 #include "participants/cli/commands.hpp"
 #include "participants/cli/mission.hpp"
-#include "participants/common/dds.hpp"
-#include "participants/common/process.hpp"
-#include "participants/common/topics.hpp"
-#include "participants/security/keystore.hpp"
+#include "participants/lib/dds/dds.hpp"
+#include "participants/lib/base/process.hpp"
+#include "participants/lib/base/topics.hpp"
+#include "participants/lib/security/keystore.hpp"
 
 namespace vlrr::cli {
 

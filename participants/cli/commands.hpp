@@ -9,9 +9,9 @@
 #include <iostream>
 #include <string>
 
-#include "participants/common/config.hpp"
-#include "participants/common/node.hpp"
-#include "participants/common/shutdown.hpp"
+#include "participants/lib/base/config.hpp"
+#include "participants/lib/dds/node.hpp"
+#include "participants/lib/base/shutdown.hpp"
 
 namespace vlrr::cli {
 

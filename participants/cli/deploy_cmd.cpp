@@ -28,8 +28,8 @@
 #include "participants/cli/commands.hpp"
 #include "participants/cli/deployment.hpp"
 #include "participants/cli/launch.hpp"
-#include "participants/common/clock.hpp"
-#include "participants/common/dds.hpp"
+#include "participants/lib/base/clock.hpp"
+#include "participants/lib/dds/dds.hpp"
 #include "vlrr_msgs/msg/MissionPlan.h"
 
 namespace vlrr::cli {

@@ -27,7 +27,7 @@
 #include <string>
 #include <vector>
 
-#include "participants/common/config.hpp"
+#include "participants/lib/base/config.hpp"
 
 namespace vlrr::deploy {
 

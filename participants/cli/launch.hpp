@@ -27,8 +27,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include "participants/cli/mission.hpp"
-#include "participants/common/process.hpp"
-#include "participants/common/scene.hpp"
+#include "participants/lib/base/process.hpp"
+#include "participants/lib/scene/scene.hpp"
 #include "vlrr_msgs/msg/MissionPlan.h"
 #include "vlrr_msgs/msg/MissionRequest.h"
 #include "vlrr_msgs/msg/NmpcStatus.h"

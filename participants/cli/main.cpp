@@ -1,6 +1,6 @@
 // vlrr: the stack's one CLI, with git-style subcommands (ARCHITECTURE.md, "Commands users run").
 #include "participants/cli/commands.hpp"
-#include "participants/common/memory.hpp"
+#include "participants/lib/base/memory.hpp"
 
 int main(int argc, char** argv) {
   vlrr::Shutdown shutdown;  // first: SIGINT/SIGTERM handled from here on, on any thread

@@ -23,8 +23,8 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
-#include "participants/common/scene.hpp"
-#include "participants/common/shutdown.hpp"
+#include "participants/lib/scene/scene.hpp"
+#include "participants/lib/base/shutdown.hpp"
 
 namespace vlrr::mission {
 

@@ -5,10 +5,10 @@
 #include <iostream>
 
 #include "participants/cli/commands.hpp"
-#include "participants/common/scene.hpp"
-#include "participants/perception/core/command.hpp"
-#include "participants/perception/core/eval.hpp"
-#include "participants/perception/core/render.hpp"
+#include "participants/lib/scene/scene.hpp"
+#include "participants/lib/perception/command.hpp"
+#include "participants/lib/perception/eval.hpp"
+#include "participants/lib/perception/render.hpp"
 
 namespace vlrr::cli {
 

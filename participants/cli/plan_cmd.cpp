@@ -18,7 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "participants/cli/commands.hpp"
-#include "participants/common/scene.hpp"
+#include "participants/lib/scene/scene.hpp"
 #include "participants/lib/planner/planner.hpp"
 #include "participants/lib/safety/plan_certifier.hpp"
 

@@ -2,7 +2,7 @@
 #include <iostream>
 
 #include "participants/cli/commands.hpp"
-#include "participants/common/dds.hpp"
+#include "participants/lib/dds/dds.hpp"
 
 namespace vlrr::cli {
 

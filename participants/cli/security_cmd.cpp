@@ -1,5 +1,5 @@
 // vlrr security create-keystore | add-enclave | add-enclaves | list-enclaves | check: an
-// SROS2-layout DDS-Security keystore for the stack (participants/security/keystore.hpp),
+// SROS2-layout DDS-Security keystore for the stack (participants/lib/security/keystore.hpp),
 // as `ros2 security` makes one, with permissions from the topic registry.
 //
 // Exit codes: 0 done, 2 bad input (an existing keystore, an unknown enclave, a folder that
@@ -12,8 +12,8 @@
 #include <nlohmann/json.hpp>
 
 #include "participants/cli/commands.hpp"
-#include "participants/security/documents.hpp"
-#include "participants/security/keystore.hpp"
+#include "participants/lib/security/documents.hpp"
+#include "participants/lib/security/keystore.hpp"
 
 namespace vlrr::cli {
 

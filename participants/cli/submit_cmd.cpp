@@ -20,9 +20,9 @@
 #include "participants/cli/commands.hpp"
 #include "participants/cli/deployment.hpp"
 #include "participants/cli/launch.hpp"
-#include "participants/common/clock.hpp"
-#include "participants/common/dds.hpp"
-#include "participants/common/topics.hpp"
+#include "participants/lib/base/clock.hpp"
+#include "participants/lib/dds/dds.hpp"
+#include "participants/lib/base/topics.hpp"
 #include "vlrr_msgs/msg/MissionRequestPubSubTypes.h"
 
 namespace vlrr::cli {

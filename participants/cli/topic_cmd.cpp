@@ -9,10 +9,10 @@
 #include <thread>
 
 #include "participants/cli/commands.hpp"
-#include "participants/common/dds.hpp"
-#include "participants/common/idl_schema.hpp"
-#include "participants/common/raw_type.hpp"
-#include "participants/common/topics.hpp"
+#include "participants/lib/dds/dds.hpp"
+#include "participants/lib/base/idl_schema.hpp"
+#include "participants/lib/dds/raw_type.hpp"
+#include "participants/lib/base/topics.hpp"
 
 namespace vlrr::cli {
 

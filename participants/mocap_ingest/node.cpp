@@ -1,7 +1,7 @@
 #include "participants/mocap_ingest/node.hpp"
 
-#include "participants/common/convert.hpp"
-#include "participants/common/topics.hpp"
+#include "participants/lib/dds/convert.hpp"
+#include "participants/lib/base/topics.hpp"
 
 namespace vlrr::mocap {
 

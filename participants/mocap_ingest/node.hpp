@@ -1,7 +1,7 @@
 // vlrr-mocap-ingest's node: motion-capture UDP in (Vicon Tracker or NatNet), the tracked
 // body's PoseStamped (/vlrr/mocap/<body>/pose) and Odometry with twist (/vlrr/odom) out,
 // stamped receive time minus the configured latency. Parsing, health and estimation are
-// in core/ingest.hpp; this owns the socket and the DDS writers.
+// in participants/lib/mocap/ingest.hpp; this owns the socket and the DDS writers.
 #pragma once
 
 #include <atomic>
@@ -9,9 +9,9 @@
 
 #include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
 #include "nav_msgs/msg/OdometryPubSubTypes.h"
-#include "participants/common/node.hpp"
-#include "participants/common/udp.hpp"
-#include "participants/mocap_ingest/core/ingest.hpp"
+#include "participants/lib/dds/node.hpp"
+#include "participants/lib/base/udp.hpp"
+#include "participants/lib/mocap/ingest.hpp"
 
 namespace vlrr::mocap {
 

@@ -1,11 +1,11 @@
 // The nmpc participant's config and node (main.cpp only runs it): the shared
-// controller DDS node (participants/common/controller_node.hpp) around the control law.
+// controller DDS node (participants/lib/dds/controller_node.hpp) around the control law.
 #pragma once
 
 #include <memory>
 
-#include "participants/common/controller_node.hpp"
-#include "participants/nmpc/core/controller.hpp"
+#include "participants/lib/dds/controller_node.hpp"
+#include "participants/lib/nmpc/controller.hpp"
 
 namespace vlrr::nmpc {
 

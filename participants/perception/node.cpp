@@ -3,11 +3,11 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "models/world/world.hpp"
-#include "participants/common/clock.hpp"
-#include "participants/common/convert.hpp"
-#include "participants/common/topics.hpp"
-#include "participants/perception/core/command.hpp"
-#include "participants/perception/core/llm.hpp"
+#include "participants/lib/base/clock.hpp"
+#include "participants/lib/dds/convert.hpp"
+#include "participants/lib/base/topics.hpp"
+#include "participants/lib/perception/command.hpp"
+#include "participants/lib/perception/llm.hpp"
 
 namespace vlrr::perception {
 

@@ -10,8 +10,8 @@
 #include <mutex>
 #include <thread>
 
-#include "participants/common/node.hpp"
-#include "participants/perception/core/detect.hpp"
+#include "participants/lib/dds/node.hpp"
+#include "participants/lib/perception/detect.hpp"
 #include "visualization_msgs/msg/MarkerArrayPubSubTypes.h"
 #include "vlrr_msgs/msg/MissionPlanPubSubTypes.h"
 #include "vlrr_msgs/msg/MissionRequestPubSubTypes.h"

@@ -5,8 +5,8 @@
 
 #include "nav_msgs/msg/OdometryPubSubTypes.h"
 #include "nav_msgs/msg/PathPubSubTypes.h"
-#include "participants/common/convert.hpp"
-#include "participants/common/topics.hpp"
+#include "participants/lib/dds/convert.hpp"
+#include "participants/lib/base/topics.hpp"
 #include "vlrr_msgs/msg/MissionPlanPubSubTypes.h"
 
 namespace vlrr::safety {

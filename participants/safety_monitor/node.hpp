@@ -7,7 +7,7 @@
 //      passes the rules, otherwise the built-in controller's fallback, and at least every
 //      output period (100 Hz) even when nothing arrives; /vlrr/safety/status at status_rate_hz
 //      and on every state change.
-// The logic is core/monitor.hpp; this file only moves samples and time.
+// The logic is participants/lib/monitor/monitor.hpp; this file only moves samples and time.
 #pragma once
 
 #include <atomic>
@@ -17,8 +17,8 @@
 #include <thread>
 #include <vector>
 
-#include "participants/common/node.hpp"
-#include "participants/safety_monitor/core/monitor.hpp"
+#include "participants/lib/dds/node.hpp"
+#include "participants/lib/monitor/monitor.hpp"
 #include "participants/lib/safety/params.hpp"
 #include "models/params.hpp"
 #include "vlrr_msgs/msg/MotorCommandPubSubTypes.h"

@@ -2,9 +2,9 @@
 
 #include <chrono>
 
-#include "participants/common/convert.hpp"
-#include "participants/common/scene.hpp"
-#include "participants/common/topics.hpp"
+#include "participants/lib/dds/convert.hpp"
+#include "participants/lib/scene/scene.hpp"
+#include "participants/lib/base/topics.hpp"
 
 namespace vlrr::sim {
 

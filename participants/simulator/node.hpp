@@ -1,6 +1,6 @@
 // vlrr-simulator's node: approved MotorCommands in (DDS), the plant integrated in real
 // time, Vicon UDP datagrams out (to the ingest, as a lab's Vicon would send), ground truth
-// on /vlrr/sim/truth. The logic is in core/sim_core.hpp.
+// on /vlrr/sim/truth. The logic is in participants/lib/simulator/sim_core.hpp.
 #pragma once
 
 #include <atomic>
@@ -9,9 +9,9 @@
 #include <optional>
 #include <thread>
 
-#include "participants/common/node.hpp"
-#include "participants/common/udp.hpp"
-#include "participants/simulator/core/sim_core.hpp"
+#include "participants/lib/dds/node.hpp"
+#include "participants/lib/base/udp.hpp"
+#include "participants/lib/simulator/sim_core.hpp"
 #include "vlrr_msgs/msg/MotorCommandPubSubTypes.h"
 #include "nav_msgs/msg/OdometryPubSubTypes.h"
 

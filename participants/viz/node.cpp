@@ -2,7 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
-#include "participants/common/convert.hpp"
+#include "participants/lib/dds/convert.hpp"
 #include "vlrr_msgs/msg/MissionPlanPubSubTypes.h"
 #include "vlrr_msgs/msg/MissionRequestPubSubTypes.h"
 #include "nav_msgs/msg/OdometryPubSubTypes.h"

@@ -8,7 +8,7 @@
 //      /vlrr/viz/photo/compressed (the operator's photo, frame "camera").
 // Targets, obstacles and keep-out cylinders are perception's /vlrr/markers; the NMPC
 // prediction is /vlrr/nmpc/path: rviz2 shows both as they are (rviz/vlrr.rviz).
-// The logic is core/viz.hpp; this file only moves samples and time.
+// The logic is participants/lib/viz/viz.hpp; this file only moves samples and time.
 #pragma once
 
 #include <atomic>
@@ -20,8 +20,8 @@
 #include "geometry_msgs/msg/TransformStamped.h"
 #include "nav_msgs/msg/Odometry.h"
 #include "nav_msgs/msg/PathPubSubTypes.h"
-#include "participants/common/node.hpp"
-#include "participants/viz/core/viz.hpp"
+#include "participants/lib/dds/node.hpp"
+#include "participants/lib/viz/viz.hpp"
 #include "sensor_msgs/msg/CompressedImagePubSubTypes.h"
 #include "tf2_msgs/msg/TFMessagePubSubTypes.h"
 #include "vlrr_msgs/msg/MissionRequest.h"

@@ -10,9 +10,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "participants/common/dds.hpp"
-#include "participants/common/idl_schema.hpp"
-#include "participants/common/topics.hpp"
+#include "participants/lib/dds/dds.hpp"
+#include "participants/lib/base/idl_schema.hpp"
+#include "participants/lib/base/topics.hpp"
 #include "tests/support/process.hpp"
 
 namespace vlrr {

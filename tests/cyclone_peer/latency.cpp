@@ -14,9 +14,9 @@
 #include <thread>
 
 #include "nav_msgs/msg/OdometryPubSubTypes.h"
-#include "participants/common/dds.hpp"
-#include "participants/common/process.hpp"
-#include "participants/common/topics.hpp"
+#include "participants/lib/dds/dds.hpp"
+#include "participants/lib/base/process.hpp"
+#include "participants/lib/base/topics.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"Fast DDS -> Cyclone DDS latency of /vlrr/odom on loopback"};

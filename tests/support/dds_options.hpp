@@ -1,7 +1,7 @@
 // The DDS options of an in-test participant: qos/local.xml on this test process's domain.
 #pragma once
 
-#include "participants/common/dds.hpp"
+#include "participants/lib/dds/dds.hpp"
 #include "tests/support/process.hpp"
 
 namespace vlrr::testing {

@@ -7,7 +7,7 @@
 
 #include <memory>
 
-#include "participants/common/process.hpp"
+#include "participants/lib/base/process.hpp"
 
 #include <functional>
 #include <map>

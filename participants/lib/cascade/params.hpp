@@ -1,6 +1,6 @@
 // Parameters of the built-in stabilising controller (the PX4-style cascade), its
 // straight-leg trajectory generator and its landing (the autopilot's visibility planner
-// has its own, in participants/autopilot/core/planner.hpp).
+// has its own, in participants/lib/autopilot/planner.hpp).
 //
 // Every default names where it comes from: a PX4 multicopter parameter (mc_pos_control /
 // mc_att_control / mc_rate_control module.yaml, PX4 v1.14 defaults) or, where PX4's value
@@ -11,7 +11,7 @@
 
 #include <array>
 
-#include "participants/common/config.hpp"
+#include "participants/lib/base/config.hpp"
 
 namespace vlrr::autopilot {
 

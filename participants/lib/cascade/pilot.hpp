@@ -32,7 +32,7 @@
 #include "participants/lib/cascade/cascade.hpp"
 #include "participants/lib/cascade/params.hpp"
 #include "participants/lib/cascade/trajectory.hpp"
-#include "participants/common/control.hpp"
+#include "participants/lib/control/control.hpp"
 
 namespace vlrr::autopilot {
 

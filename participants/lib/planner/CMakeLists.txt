@@ -1,11 +1,11 @@
 # planner: the time-optimal mission trajectory (full model warm-started from a point mass).
 vlrr_add_library(vlrr_planner
   SOURCES planner.cpp min_time_nlp.cpp
-  DEPS vlrr_core vlrr_models vlrr_world vlrr_ldl PkgConfig::IPOPT)
+  DEPS vlrr_scene vlrr_models vlrr_world vlrr_ldl PkgConfig::IPOPT)
 
 vlrr_add_test(test_planner
   SOURCES planner_test.cpp
-  DEPS vlrr_planner vlrr_core
+  DEPS vlrr_planner vlrr_scene
   TIMEOUT 300)
 if(TARGET test_planner)
   target_compile_definitions(test_planner PRIVATE VLRR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

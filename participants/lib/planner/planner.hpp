@@ -46,8 +46,8 @@
 #include "models/params.hpp"
 #include "models/quadrotor.hpp"
 #include "models/world/world.hpp"
-#include "participants/common/config.hpp"
-#include "participants/common/scene.hpp"
+#include "participants/lib/base/config.hpp"
+#include "participants/lib/scene/scene.hpp"
 
 namespace vlrr::planner {
 

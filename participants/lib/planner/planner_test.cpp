@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "participants/common/scene.hpp"
+#include "participants/lib/scene/scene.hpp"
 #include "participants/lib/planner/planner.hpp"
 
 namespace vlrr::planner {

@@ -6,7 +6,7 @@
 
 #include "participants/lib/cascade/pilot.hpp"
 #include "models/world/world.hpp"
-#include "participants/common/config.hpp"
+#include "participants/lib/base/config.hpp"
 
 namespace vlrr::safety {
 

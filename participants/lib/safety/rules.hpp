@@ -30,7 +30,7 @@
 #include "models/params.hpp"
 #include "models/quadrotor.hpp"
 #include "participants/lib/cascade/pilot.hpp"
-#include "participants/common/control.hpp"
+#include "participants/lib/control/control.hpp"
 #include "participants/lib/safety/params.hpp"
 
 namespace vlrr::safety {

@@ -1,0 +1,88 @@
+// Lockstep closed-loop flights (faster than real time, in process) and the NMPC
+// benchmark of `vlrr bench nmpc` (no DDS in here).
+//
+// A flight: the plant (models/plant.hpp: drag, motor lag, thrust noise, floor, collisions
+// as configured) starts hovering at the scene's start; every control period the
+// controller gets the plant's true state and its command is held for one period; the
+// flight ends when every target has been reached (controller's sequencer) or at timeout.
+// Deterministic for a given controller, plant seed and mission (solve times aside).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "models/plant.hpp"
+#include "participants/lib/control/control.hpp"
+#include "participants/lib/scene/scene.hpp"
+#include "participants/lib/nmpc/params.hpp"
+
+namespace vlrr::nmpc {
+
+struct LockstepOptions {
+  double control_rate_hz = 100.0;
+  double timeout_s = 20.0;         // [s] plant time
+  double hold_after_s = 0.0;       // [s] keep flying after completion (e.g. to check the hover)
+  std::uint64_t seed = 1;          // plant noise
+  models::PlantParams plant;       // drag, lag, noise on by default
+  bool record_trajectory = true;
+};
+
+struct LockstepSample {
+  double t_s = 0.0;
+  models::State x;
+  models::Input u;
+};
+
+struct LockstepResult {
+  bool completed = false;
+  double flight_time_s = 0.0;   // [s] start to the last target reached (timeout if not completed)
+  int targets_reached = 0;
+  int targets_total = 0;
+  double min_clearance_m = 0.0; // [m] plant's smallest clearance (+inf without obstacles)
+  int collisions = 0;
+  int fallbacks = 0;            // ticks whose status said fallback
+  int clamps = 0;               // ticks whose status text said clamped
+  int plant_failures = 0;
+  std::string first_fallback;   // status text of the first fallback tick (empty: none)
+  std::vector<double> solve_ms;  // per tick
+  std::vector<int> iterations;   // per tick
+  std::vector<double> reached_at_s;  // [s] time each target was reached
+  std::vector<LockstepSample> trajectory;
+  double max_keep_out_violation_m = 0.0;  // [m] deepest entry into radius+vehicle radius+0 (>0: entered)
+};
+
+// The controller's view of a scene: targets at the flight altitude, obstacles, arena.
+control::Mission mission_from_scene(const Scene& scene);
+// Hovering at the scene's start.
+models::State start_state(const Scene& scene);
+
+LockstepResult fly_lockstep(control::Controller& controller, const control::Mission& mission,
+                            const models::State& x0, const models::VehicleParams& vehicle,
+                            const LockstepOptions& options = {});
+
+// Median / percentile helpers (q in [0, 1], nearest rank on the sorted copy).
+double percentile(std::vector<double> v, double q);
+
+// `vlrr bench nmpc`: a closed-loop lockstep flight of the scene with the named preset.
+// JSON: preset, N, dt, solves, solve_ms {median, p99, max}, iterations {median, max},
+// and flight {completed, flight_s, targets_reached, targets_total, min_clearance_m,
+// collisions, fallbacks}. Throws ConfigError for an unknown preset or a bad scene file.
+nlohmann::json bench_nmpc(const std::string& preset, const std::string& scene_path);
+// The same flight with these parameters (any N, obstacles as given by the mission).
+nlohmann::json bench_nmpc_flight(const NmpcParams& params, const Scene& scene, const control::Mission& mission);
+
+// `vlrr bench nmpc --sweep`: the preset's solve time (median, p99, max) against the horizon
+// length N (10, 20, 40, 80 at the preset's dt, the scene's obstacles) and against the
+// obstacle count (0, 2, 8, 32 at the preset's N: the scene's first obstacles, then ones on a
+// ring outside the arena that never bind, so only their rows cost). JSON: {"preset",
+// "scene", "horizon": [row...], "obstacles": [row...]}, each row the object of
+// bench_nmpc_flight plus "obstacles".
+nlohmann::json bench_nmpc_sweep(const std::string& preset, const std::string& scene_path);
+std::string bench_nmpc_sweep_table(const nlohmann::json& result);
+// The same JSON as a human table.
+std::string bench_nmpc_table(const nlohmann::json& result);
+
+}  // namespace vlrr::nmpc

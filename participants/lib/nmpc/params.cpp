@@ -1,0 +1,142 @@
+#include "participants/lib/nmpc/params.hpp"
+
+namespace vlrr::nmpc {
+
+void OcpParams::validate(const ConfigPath& at) const {
+  if (keep_out_first_node > N) at.child("keep_out_first_node").fail("must be at most N (" + std::to_string(N) + ")");
+}
+
+namespace {
+
+NmpcParams paper_preset() {
+  NmpcParams p;
+  p.preset = "paper";
+  p.validate_every = 10;  // CVODE check of every 10th plan in NmpcStatus (~0.5 ms each)
+  p.ocp.N = 12;
+  p.ocp.dt_s = 0.10;
+  p.ocp.q_position = 25.0;
+  p.ocp.q_velocity = 5.0;
+  p.ocp.q_attitude = 25.0;
+  p.ocp.q_rate = 5.0;
+  p.ocp.r_input = 0.1;
+  p.ocp.terminal_factor = 0.0;
+  p.ocp.obstacle_gain = 10.0;
+  p.reference.pass_through = false;
+  return p;
+}
+
+// Tuned on the lockstep flights of scenes 1 and 2 (plant drag, motor lag and noise on,
+// seeds 1 to 3, the 8 ms CPU cap of a 100 Hz tick on a 2-core machine): see
+// participants/lib/nmpc/lockstep.hpp and the report of issue 4. Compared with the paper:
+//  - light velocity, attitude and rate weights (1, 1, 0.3 against 5, 25, 5) and a lighter
+//    input weight (0.05): the vehicle tilts hard and does not brake early, so each leg is
+//    about twice as fast; a terminal weight (2 Q) keeps the short horizon's end near the
+//    target;
+//  - N 12 at dt 0.08 s (0.96 s ahead): at about 1.5-2 ms per Ipopt iteration here, N 20
+//    at dt 0.05 needed more iterations than the 8 ms cap allows and the capped solves
+//    cascaded into fallbacks; N 15 at 0.07 s flew no faster;
+//  - point-to-point (pass_through off): the pass-through gate of ReferenceParams moved
+//    from node to node tick after tick, so warm solves never settled, and the plans
+//    passed the targets outside the 0.15 m acceptance radius (with gate weights 5 to 50
+//    and capture radii 0.5 to 1 m, 2 of 16 flights completed, in over 10 s);
+//  - MUMPS without the MC64 permutation (ICNTL(6) 0): its analysis runs on every solve
+//    and that saves about a fifth of the median solve time, with nearly the same iterates
+//    (same mean iteration count and flights here);
+//  - Ipopt tol 1e-4 (1e-5 in the paper preset): about 0.3 fewer iterations per solve,
+//    the same flights;
+//  - tilt 65° and body rates 12 rad/s allowed (the vehicle has thrust-to-weight 3).
+NmpcParams default_preset() {
+  NmpcParams p;
+  p.preset = "default";
+  p.validate_every = 10;
+  p.ocp.N = 12;
+  p.ocp.dt_s = 0.08;
+  p.ocp.q_position = 25.0;
+  p.ocp.q_velocity = 1.0;
+  p.ocp.q_attitude = 1.0;
+  p.ocp.q_rate = 0.3;
+  p.ocp.r_input = 0.05;
+  p.ocp.terminal_factor = 2.0;
+  p.ocp.obstacle_gain = 2.0;
+  p.ocp.tilt_max_deg = 65.0;
+  p.ocp.rate_max_rps = 12.0;
+  p.ocp.keep_out_chord_factor = 0.5;
+  p.solver.mumps_permuting_scaling = 0;
+  p.solver.tol = 1e-4;
+  p.reference.pass_through = false;
+  return p;
+}
+
+// Trajectory tracking: the planner's time-optimal trajectory (thrust margin 0.85, keep-out
+// margin 0.15 m beyond the NMPC's 0.12 and the monitor's 0.05, a brake leg to rest,
+// stoppable and certified by the monitor's rule) tracked
+// in states and inputs; no obstacle penalty (the keep-outs are hard constraints already).
+NmpcParams fast_preset() {
+  NmpcParams p = default_preset();
+  p.preset = "fast";
+  p.reference.mode = "trajectory";
+  p.ocp.q_position = 50.0;
+  p.ocp.q_velocity = 5.0;
+  p.ocp.q_attitude = 5.0;
+  p.ocp.q_rate = 0.5;
+  p.ocp.r_input = 0.05;
+  p.ocp.terminal_factor = 2.0;
+  p.ocp.obstacle_gain = 0.0;
+  p.planner.keep_out_margin_m = 0.15;
+  p.planner.pass_tolerance_m = 0.05;  // tracking error up to 0.10 m still passes within the 0.15 m acceptance
+  // (0.10 here missed targets in scenes 1 and 2, and replanned; but 0.05 makes the planner
+  // fragile: 1 of 3 random scenes found no plan within 20 s, issue 18's note)
+  // Stoppable (the monitor's brake, world::BrakeModel, stops inside the fence from every
+  // node, 0.15 m short of it: room for the tracking error at speed) and certified by the
+  // monitor's own rule before it is flown (0.05 m of stop margin drew 37 vetoes on scene 2
+  // from a certified plan: the vehicle ran 0.1 m off it towards the fence at 4.4 m/s).
+  p.planner.stoppable = true;
+  p.planner.stop_margin_m = 0.15;
+  p.reference.certify = true;
+  return p;
+}
+
+}  // namespace
+
+std::vector<std::string> nmpc_preset_names() { return {"paper", "default", "fast"}; }
+
+NmpcParams nmpc_preset(const std::string& name) {
+  if (name == "paper") return paper_preset();
+  if (name == "default") return default_preset();
+  if (name == "fast") return fast_preset();
+  throw ConfigError("nmpc: unknown preset '" + name + "' (known: paper, default, fast)");
+}
+
+namespace {
+NmpcParams load_from(const YAML::Node& doc, const std::string& file, const std::string& section) {
+  if (!section.empty() && doc.IsDefined() && !doc.IsNull() && !doc.IsMap())
+    ConfigPath(file).fail("expected a map at the top level", doc);
+  // Constructed, not assigned: a missing key of a const map is an invalid node, and
+  // assigning one throws YAML::InvalidNode.
+  const YAML::Node node = section.empty() ? doc : (doc.IsMap() ? doc[section] : YAML::Node());
+  const ConfigPath at = section.empty() ? ConfigPath(file) : ConfigPath(file).child(section);
+  if (!node.IsDefined() || node.IsNull()) return nmpc_preset("default");
+  if (!node.IsMap()) at.fail("expected a map", node);
+  std::string base = "default";
+  if (node["preset"].IsDefined()) {
+    const YAML::Node pn = node["preset"];
+    if (!pn.IsScalar()) at.child("preset").fail("expected a preset name", pn);
+    base = pn.Scalar();
+    if (base != "paper" && base != "default" && base != "fast")
+      at.child("preset").fail("unknown preset '" + base + "' (paper, default, fast)", pn);
+  }
+  NmpcParams p = nmpc_preset(base);
+  ConfigLoader::read(at, node, p);
+  return p;
+}
+}  // namespace
+
+NmpcParams load_nmpc_params(const std::string& path, const std::string& section) {
+  return load_from(load_yaml_file(path), path, section);
+}
+
+NmpcParams load_nmpc_params_string(const std::string& yaml_text, const std::string& name, const std::string& section) {
+  return load_from(load_yaml_string(yaml_text, name), name, section);
+}
+
+}  // namespace vlrr::nmpc
