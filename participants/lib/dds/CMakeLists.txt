@@ -5,6 +5,9 @@ vlrr_add_library(vlrr_dds
   DEPS vlrr_scene vlrr_types vlrr_keystore fastrtps fastcdr CLI11::CLI11)
 target_compile_definitions(vlrr_dds PRIVATE VLRR_SOURCE_QOS_DIR="${PROJECT_SOURCE_DIR}/qos")
 
+# vlrr_bag_node: the DDS side of `vlrr bag` (raw readers and writers, /clock) on vlrr_bag.
+vlrr_add_library(vlrr_bag_node SOURCES bag_node.cpp DEPS vlrr_dds vlrr_bag)
+
 if(NOT "models" IN_LIST VLRR_EXCLUDE)
   # vlrr_convert: IDL types <-> domain types, for the nodes.
   vlrr_add_library(vlrr_convert SOURCES convert.cpp DEPS vlrr_dds vlrr_control)
