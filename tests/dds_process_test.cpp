@@ -6,7 +6,11 @@
 #include <atomic>
 #include <chrono>
 #include <mutex>
+#include <cstdio>
+#include <fstream>
 #include <set>
+#include <string>
+#include <unistd.h>
 
 #include "participants/lib/base/clock.hpp"
 #include "participants/lib/dds/dds.hpp"
@@ -189,6 +193,21 @@ TEST(DdsProcess, GivenBadCliInputThenClearErrorAndExitCode) {
   ASSERT_TRUE(baddomain.wait(30.0));
   EXPECT_EQ(baddomain.exit_code(), 2);
   EXPECT_NE(baddomain.err().find("ROS_DOMAIN_ID"), std::string::npos) << baddomain.err();
+}
+
+// GIVEN an NMPC configuration whose solves cannot fit the 10 ms period (horizon 48: every
+// solve stops at the CPU cap) THEN vlrr-nmpc refuses at start, exit code 2, naming the
+// measured figures, instead of flying into the cap (issue 18: 2 of 3 targets and 2070 vetoes).
+TEST(DdsProcess, GivenNmpcHorizonThatCannotFitThePeriodThenRefusedAtStartWithTheFigures) {
+  const std::string cfg = "/tmp/vlrr_test_" + std::to_string(getpid()) + "_nmpc_n48.yaml";
+  { std::ofstream(cfg) << "nmpc:\n  ocp:\n    N: 48\n"; }
+  Process nmpc({"vlrr-nmpc", "--qos", local_qos(), "--config", cfg}, test_env());
+  ASSERT_TRUE(nmpc.wait(60.0));
+  EXPECT_EQ(nmpc.exit_code(), 2);
+  EXPECT_NE(nmpc.err().find("refused at start"), std::string::npos) << nmpc.err();
+  EXPECT_NE(nmpc.err().find("N 48"), std::string::npos) << nmpc.err();
+  EXPECT_NE(nmpc.err().find("control period"), std::string::npos) << nmpc.err();
+  std::remove(cfg.c_str());
 }
 
 }  // namespace

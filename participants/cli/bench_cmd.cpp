@@ -7,6 +7,7 @@
 // {...}); for --preset all {"presets": [that object per preset, in nmpc_preset_names()
 // order]}. Exit code 0 once measured (a flight that did not complete is reported, not an
 // error), 2 on a bad scene file or preset, 1 on another failure.
+#include <cstdio>
 #include <cstdlib>
 #include <iostream>
 #include <memory>
@@ -24,7 +25,7 @@ void add_bench_commands(CLI::App& app, Context& ctx) {
   struct Args {
     std::string preset = "default";
     std::string scene;
-    bool json = false, sweep = false;
+    bool json = false, sweep = false, probe = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* bench = app.add_subcommand("bench", "benchmarks");
@@ -43,9 +44,31 @@ void add_bench_commands(CLI::App& app, Context& ctx) {
       ->check(CLI::ExistingFile);
   nmpc->add_flag("--json", a->json, "one JSON object on stdout");
   nmpc->add_flag("--sweep", a->sweep, "solve time against the horizon (N 10-80) and the obstacle count (0-32)");
+  nmpc->add_flag("--probe", a->probe,
+                 "the NMPC node's start-up check (does a solve fit the 10 ms period?) for the preset(s) at N 12-80");
   nmpc->callback([&ctx, a] {
     guarded(ctx, "vlrr bench nmpc", [&] {
       const std::string scene = a->scene.empty() ? source_dir() + "/scenes/scene1.yaml" : a->scene;
+      if (a->probe) {
+        const std::vector<std::string> presets =
+            a->preset == "all" ? nmpc::nmpc_preset_names() : std::vector<std::string>{a->preset};
+        nlohmann::json rows = nlohmann::json::array();
+        for (const auto& name : presets) {
+          for (int N : {0, 10, 20, 40, 48, 80}) {
+            nmpc::NmpcParams p = nmpc::nmpc_preset(name);
+            if (N > 0) p.ocp.N = N;
+            const nmpc::SolveFit f = nmpc::probe_solve_fit(p, models::VehicleParams{}, 100.0);
+            rows.push_back({{"preset", name}, {"N", p.ocp.N}, {"fits", f.fits}, {"solves", f.solves},
+                            {"iterations_p90", f.iterations_p90}, {"iteration_ms", f.iteration_ms},
+                            {"estimate_p90_ms", f.estimate_p90_ms}, {"median_ms", f.median_ms},
+                            {"cap_ms", f.cap_ms}, {"reason", f.reason}});
+            if (!a->json)
+              std::printf("%-8s N %-3d %-7s %s\n", name.c_str(), p.ocp.N, f.fits ? "fits" : "REFUSED", f.summary().c_str());
+          }
+        }
+        if (a->json) std::cout << rows.dump() << std::endl;
+        return 0;
+      }
       if (a->sweep) {
         if (a->preset == "all") throw ConfigError("--sweep: give one preset");
         const nlohmann::json r = nmpc::bench_nmpc_sweep(a->preset, scene);

@@ -42,12 +42,13 @@ static void lower_thread_priority(int by) {
 // The plan; when the solver finds none, once more with the targets' tolerance widened to
 // relaxed_pass_tolerance_m (a tight tolerance makes some missions unsolvable in time).
 static planner::PlanResult plan_with_fallback(const planner::Problem& p, const planner::PlannerParams& pp,
-                                              const models::VehicleParams& vp, const planner::Certifier& judge) {
-  planner::PlanResult r = planner::plan(p, pp, vp, judge);
+                                              const models::VehicleParams& vp, const planner::Certifier& judge,
+                                              const planner::PointMassReady& on_point_mass = {}) {
+  planner::PlanResult r = planner::plan(p, pp, vp, judge, on_point_mass);
   if (r.status != planner::PlanStatus::kNoSolution || pp.pass_tolerance_m >= kRelaxedPassToleranceM) return r;
   planner::PlannerParams relaxed = pp;
   relaxed.pass_tolerance_m = kRelaxedPassToleranceM;
-  planner::PlanResult second = planner::plan(p, relaxed, vp, judge);
+  planner::PlanResult second = planner::plan(p, relaxed, vp, judge, on_point_mass);
   return second.ok() ? second : r;
 }
 
@@ -80,6 +81,7 @@ void NmpcController::set_mission(const control::Mission& mission, const models::
   hold_only_ = false;
   replans_ = 0;
   ++plan_generation_;  // a plan still in flight is for the old mission
+  interim_ = false;
   plan_pending_ = params_.reference.mode == "trajectory";
 }
 
@@ -105,9 +107,16 @@ bool NmpcController::plan_trajectory(double t_s, const models::State& x) {
   }
   // Everything by value: the worker shares nothing with the control loop. It runs at a
   // lower priority (nice + plan_nice) so the control loop's solves take the cores first.
-  plan_future_ = std::async(std::launch::async, [p, pp, vp = vehicle_, judge, nice = params_.reference.plan_nice] {
+  auto point_mass = std::make_shared<std::promise<planner::PlanResult>>();
+  point_mass_future_ = params_.reference.point_mass_first ? point_mass->get_future() : std::future<planner::PlanResult>{};
+  plan_future_ = std::async(std::launch::async, [p, pp, vp = vehicle_, judge, nice = params_.reference.plan_nice,
+                                                 point_mass] {
     lower_thread_priority(nice);
-    return plan_with_fallback(p, pp, vp, judge);
+    bool told = false;  // the relaxed second try would tell again
+    return plan_with_fallback(p, pp, vp, judge, [&](const planner::PlanResult& pm) {
+      if (!told) point_mass->set_value(pm);
+      told = true;
+    });
   });
   plan_t_req_s_ = t_s;
   plan_x_req_ = x;
@@ -115,8 +124,25 @@ bool NmpcController::plan_trajectory(double t_s, const models::State& x) {
   return true;
 }
 
-bool NmpcController::adopt_plan() {
-  if (!plan_future_.valid() || plan_future_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return false;
+bool NmpcController::adopt_plan(double t_s, const models::State& x) {
+  const auto ready = [](const std::future<planner::PlanResult>& f) {
+    return f.valid() && f.wait_for(std::chrono::seconds(0)) == std::future_status::ready;
+  };
+  if (!ready(plan_future_)) {
+    // The point mass first, flown from where the plan was asked for (a hover until then).
+    if (!ready(point_mass_future_) || plan_future_generation_ != plan_generation_) return false;
+    planner::PlanResult pm;
+    try {
+      pm = point_mass_future_.get();
+    } catch (const std::future_error&) {  // the worker ended before a point mass (a bad mission)
+      return false;
+    }
+    pm.full = pm.point_mass;
+    use_plan(std::move(pm), plan_t_req_s_, plan_x_req_);
+    interim_ = !hold_only_;
+    return true;
+  }
+  point_mass_future_ = {};
   planner::PlanResult r;
   try {
     r = plan_future_.get();
@@ -127,9 +153,41 @@ bool NmpcController::adopt_plan() {
   }
   if (plan_future_generation_ != plan_generation_) {  // for an earlier mission: ask again
     plan_pending_ = true;
+    interim_ = false;
     return false;
   }
-  use_plan(std::move(r), plan_t_req_s_, plan_x_req_);
+  const bool interim = interim_;
+  interim_ = false;
+  if (interim && r.ok()) {
+    if (swap_in_full(r, x)) return true;
+    // The vehicle is too far from the full plan: plan again from here, flying the point
+    // mass (then the new one) meanwhile.
+    ++replans_;
+    interim_ = plan_trajectory(t_s, x);
+    return false;
+  }
+  // A mission that cannot be flown holds where the vehicle is, if it was already flying.
+  use_plan(std::move(r), interim ? t_s : plan_t_req_s_, interim ? x : plan_x_req_);
+  return true;
+}
+
+bool NmpcController::swap_in_full(planner::PlanResult& result, const models::State& x) {
+  // Both trajectories start where the plan was asked for and pass the same targets; the
+  // full one is a little slower. Its point closest to the vehicle, near the point mass's
+  // time, is where the reference continues.
+  const planner::Trajectory& full = result.full;
+  double best = std::numeric_limits<double>::infinity(), tau = 0.0;
+  for (double c = 0.0; c <= full.duration_s(); c += 0.0025) {
+    const double d = (full.state_at(c).segment<3>(kP) - x.segment<3>(kP)).squaredNorm();
+    if (d < best) best = d, tau = c;
+  }
+  if (std::sqrt(best) > params_.reference.replan_distance_m) return false;
+  const double t0 = traj_t0_s_, last = last_t_s_;
+  planned_ = std::move(result);
+  traj_t0_s_ = t0;
+  tau_s_ = tau;
+  last_t_s_ = last;
+  hold_only_ = false;
   return true;
 }
 
@@ -217,7 +275,7 @@ void NmpcController::trajectory_reference(double t_s, const models::State& x) {
 
 void NmpcController::build_reference(double t_s, const models::State& x) {
   if (params_.reference.mode == "trajectory") {
-    if (params_.reference.plan_async) adopt_plan();
+    if (params_.reference.plan_async) adopt_plan(t_s, x);
     if (plan_pending_ && plan_trajectory(t_s, x)) plan_pending_ = false;
     trajectory_reference(t_s, x);
     return;
@@ -326,6 +384,8 @@ models::Input NmpcController::update(double t_s, const models::State& x) {
       status_.text = hold_only_ ? hold_text_ + "; " + last_.text : last_.text;
       if (params_.reference.mode == "trajectory" && planned_.full.empty() && !hold_only_)
         status_.text = "planning the trajectory (hovering); " + status_.text;
+      else if (interim_)
+        status_.text = "flying the point mass (full model planning); " + status_.text;
       if (params_.validate_every > 0 && cvode_ && solves_ % params_.validate_every == 0) {
         status_.validation_error_m = validate_plan_cvode(*cvode_, x0, solver_->plan());
         if (!(status_.validation_error_m <= params_.validation_warn_m)) {

@@ -50,8 +50,11 @@ class NmpcController : public control::Controller {
   // False when it could not start (a plan in flight).
   bool plan_trajectory(double t_s, const models::State& x);
   // plan_async: the plan in flight is adopted when ready (false while it is still running).
-  bool adopt_plan();
+  bool adopt_plan(double t_s, const models::State& x);
   void use_plan(planner::PlanResult result, double t_req_s, const models::State& x_req);
+  // point_mass_first: the full plan in place of the point mass being flown, re-timed to the
+  // point closest to the vehicle (false: too far off it; the point mass stays).
+  bool swap_in_full(planner::PlanResult& result, const models::State& x);
   void trajectory_reference(double t_s, const models::State& x);
   void hold_reference();  // every node at hold_W_, no trajectory terms
   models::Input fallback(double t_s, const std::string& why);
@@ -82,6 +85,10 @@ class NmpcController : public control::Controller {
   // plan_async: at most one plan in flight, asked for at plan_t_req_s_ from plan_x_req_;
   // a result for an earlier mission (generation) is dropped.
   std::future<planner::PlanResult> plan_future_;
+  // point_mass_first: the worker's point mass (the planner's warm start, ready in a few
+  // hundred ms), flown as the reference until the full model's plan replaces it.
+  std::future<planner::PlanResult> point_mass_future_;
+  bool interim_ = false;  // planned_.full is the point mass of the plan in flight
   double plan_t_req_s_ = 0.0;
   models::State plan_x_req_ = models::hover_state();
   int plan_generation_ = 0, plan_future_generation_ = -1;
@@ -89,6 +96,8 @@ class NmpcController : public control::Controller {
  public:
   const planner::PlanResult& planned() const { return planned_; }
   int replans() const { return replans_; }
+  // The reference is the point mass of the plan in flight (point_mass_first).
+  bool flying_point_mass() const { return interim_; }
 };
 
 }  // namespace vlrr::nmpc

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <limits>
 #include <sstream>
 
@@ -22,6 +23,14 @@ control::Mission mission_from_scene(const Scene& scene) {
 models::State start_state(const Scene& scene) {
   return models::hover_state(Eigen::Vector3d(scene.start[0], scene.start[1], scene.start[2]));
 }
+
+namespace {
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+}  // namespace
 
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
@@ -48,7 +57,9 @@ LockstepResult fly_lockstep(control::Controller& controller, const control::Miss
   for (long i = 0; i < n_ticks; ++i) {
     const double t = static_cast<double>(i) * period;
     const models::State x = plant.state();
+    const double cpu0 = thread_cpu_ms();
     const models::Input u = controller.update(t, x);
+    res.update_cpu_ms.push_back(thread_cpu_ms() - cpu0);
     const control::ControllerStatus st = controller.status();
     res.solve_ms.push_back(st.solve_time_ms);
     res.iterations.push_back(st.iterations);
@@ -109,6 +120,84 @@ nlohmann::json bench_nmpc_flight(const NmpcParams& params, const Scene& scene, c
                  {"collisions", r.collisions},
                  {"fallbacks", r.fallbacks}};
   return j;
+}
+
+SolveFit probe_solve_fit(const NmpcParams& params, const models::VehicleParams& vehicle, double rate_hz) {
+  // A solve may take this share of the period; the rest is odometry, publishing and the
+  // monitor's latency budget.
+  constexpr double kSolveBudgetFraction = 0.8;
+  SolveFit f;
+  f.cap_ms = 1e3 * params.solver.max_cpu_time_s;
+  f.period_ms = 1e3 / rate_hz;
+  char buf[400];
+  NmpcParams p = params;
+  p.reference.mode = "target";
+  p.reference.certify = false;
+  p.reference.plan_async = false;
+  p.solver.max_cpu_time_s = 10.0 * std::min(params.solver.max_cpu_time_s, 1e-3 * f.period_ms);  // a hopeless N still ends soon
+  p.solver.time_cap_clock = "cpu";
+  control::Mission m;
+  m.arena = world::arena_box({-2.5, -2.5, 0.0}, {2.5, 2.5, 2.5});
+  m.targets_W = {Eigen::Vector3d(2.0, 0.9, 1.0)};
+  m.obstacles = {{0.9, 0.45, 0.10, 1.8}, {1.4, -0.2, 0.10, 1.8}};
+  models::State x0 = models::State::Zero();
+  x0[models::kP + 2] = 1.0;
+  x0[models::kQ] = 1.0;  // level: q = (1, 0, 0, 0)
+  NmpcController ctl(p, vehicle);
+  LockstepOptions opt;
+  opt.control_rate_hz = rate_hz;
+  opt.timeout_s = 0.8;
+  opt.record_trajectory = false;
+  opt.plant.thrust_noise_enabled = false;
+  const LockstepResult r = fly_lockstep(ctl, m, x0, vehicle, opt);
+  constexpr std::size_t kCold = 3;  // the first solves start cold
+  std::vector<double> its, per_it, cpu;
+  for (std::size_t i = kCold; i < r.iterations.size() && i < r.update_cpu_ms.size(); ++i) {
+    const double n = std::max(1, r.iterations[i]);
+    its.push_back(n);
+    per_it.push_back(r.update_cpu_ms[i] / n);
+    cpu.push_back(r.update_cpu_ms[i]);
+  }
+  f.solves = static_cast<int>(its.size());
+  f.iterations_p90 = percentile(its, 0.9);
+  f.iteration_ms = percentile(per_it, 0.1);
+  std::vector<double> est;
+  for (double n : its) est.push_back(n * f.iteration_ms);
+  f.estimate_p90_ms = percentile(est, 0.9);
+  f.median_ms = percentile(cpu, 0.5);
+  const double budget_ms = kSolveBudgetFraction * f.period_ms;
+  if (f.solves == 0 || f.estimate_p90_ms > budget_ms) {
+    std::snprintf(buf, sizeof buf,
+                  "N %d: a solve needs about %.1f ms of CPU on an idle core (90th percentile of %d probe solves: "
+                  "%.0f iterations x %.2f ms), more than %.1f ms of the %.1f ms control period; shorten the "
+                  "horizon (ocp.N) or use a preset",
+                  p.ocp.N, f.estimate_p90_ms, f.solves, f.iterations_p90, f.iteration_ms, budget_ms, f.period_ms);
+    f.reason = buf;
+  } else if (f.cap_ms >= f.period_ms) {
+    // Lifted on purpose (e.g. recorded playback, where solves are capped by iterations only).
+    std::snprintf(buf, sizeof buf,
+                  "the solver's CPU-time cap (solver.max_cpu_time_s) %.1f ms is not below the control period %.1f ms: "
+                  "a slow solve overruns the period",
+                  f.cap_ms, f.period_ms);
+    f.warning = buf;
+  } else if (f.estimate_p90_ms > f.cap_ms) {
+    std::snprintf(buf, sizeof buf,
+                  "N %d: a solve needs about %.1f ms on an idle core (90th percentile), above the %.1f ms CPU-time cap: "
+                  "solves will often stop at the cap (raise solver.max_cpu_time_s or shorten ocp.N)",
+                  p.ocp.N, f.estimate_p90_ms, f.cap_ms);
+    f.warning = buf;
+  }
+  f.fits = f.reason.empty();
+  return f;
+}
+
+std::string SolveFit::summary() const {
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "%d probe solves: p90 %.0f iterations x %.2f ms = %.2f ms on an idle core (cap %.1f ms, period %.1f "
+                "ms); measured median %.2f ms",
+                solves, iterations_p90, iteration_ms, estimate_p90_ms, cap_ms, period_ms, median_ms);
+  return buf;
 }
 
 nlohmann::json bench_nmpc_sweep(const std::string& preset, const std::string& scene_path) {

@@ -49,6 +49,7 @@ struct LockstepResult {
   std::string first_fallback;   // status text of the first fallback tick (empty: none)
   std::vector<double> solve_ms;  // per tick
   std::vector<int> iterations;   // per tick
+  std::vector<double> update_cpu_ms;  // per tick: CPU time of the controller's update (this thread)
   std::vector<double> reached_at_s;  // [s] time each target was reached
   std::vector<LockstepSample> trajectory;
   double max_keep_out_violation_m = 0.0;  // [m] deepest entry into radius+vehicle radius+0 (>0: entered)
@@ -62,6 +63,33 @@ models::State start_state(const Scene& scene);
 LockstepResult fly_lockstep(control::Controller& controller, const control::Mission& mission,
                             const models::State& x0, const models::VehicleParams& vehicle,
                             const LockstepOptions& options = {});
+
+// Whether a configuration's solves fit its control period, measured at start (issue 18): a
+// short lockstep flight of a probe mission (hovering at (0, 0, 1) toward a target 2.2 m off
+// past two obstacles, the arena ±2.5 m) with the parameters' horizon, weights and iteration
+// cap, point to point (a trajectory preset tracks its reference with an NLP of the same
+// size; the planner runs on its own thread), the CPU-time cap lifted to 10x so every solve
+// shows the iterations it needs. The estimate of a solve on an idle core is its iterations
+// times the cost of one iteration (the 10th percentile over the probe's solves of CPU time
+// per iteration: what a solve costs when nothing else runs). Iterations are deterministic
+// and the cheapest iterations are not slowed by load, so a busy machine (the launcher starts
+// every participant at once) does not turn a fitting configuration away. It fits when the
+// 90th percentile of the estimate is within 80 % of the period; an estimate above the cap
+// (solves will often stop there) and a cap not below the period are warnings.
+struct SolveFit {
+  bool fits = false;
+  int solves = 0;             // warm solves measured (the first few, cold, left out)
+  double iterations_p90 = 0;  // Ipopt iterations per solve, 90th percentile
+  double iteration_ms = 0;    // [ms] CPU time of one iteration (10th percentile)
+  double estimate_p90_ms = 0; // [ms] estimated CPU time per solve on an idle core, 90th percentile
+  double median_ms = 0;       // [ms] CPU time per solve measured (load included)
+  double cap_ms = 0;          // [ms] the warm solves' CPU-time cap
+  double period_ms = 0;       // [ms] the control period
+  std::string reason;         // why not, with the figures (empty when it fits)
+  std::string warning;        // fits, but the estimate is above the CPU-time cap
+  std::string summary() const;  // one line with the figures, for the log
+};
+SolveFit probe_solve_fit(const NmpcParams& params, const models::VehicleParams& vehicle, double rate_hz);
 
 // Median / percentile helpers (q in [0, 1], nearest rank on the sorted copy).
 double percentile(std::vector<double> v, double q);

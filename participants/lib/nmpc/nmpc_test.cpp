@@ -22,6 +22,7 @@
 
 #include "participants/lib/base/config.hpp"
 #include "participants/lib/nmpc/controller.hpp"
+#include "participants/lib/nmpc/lockstep.hpp"
 #include "participants/lib/nmpc/ocp.hpp"
 #include "participants/lib/nmpc/ocp_nlp.hpp"
 #include "participants/lib/nmpc/params.hpp"
@@ -842,35 +843,52 @@ TEST(Controller, GivenTrajectoryModeWhenMissionSetThenTheReferenceIsThePlannedTr
 }
 
 // A real-time node plans on a worker thread: the control loop answers at once (a hover
-// where the plan was asked for, status "planning"), then flies the plan when it is ready,
-// re-timed from where it was asked for.
-TEST(Controller, GivenAsyncPlanningWhenMissionSetThenItHoversUntilThePlanIsReadyThenFliesIt) {
+// where the plan was asked for, status "planning"), flies the planner's point mass as soon as
+// it is solved (point_mass_first), then the full model's plan when that is ready, re-timed to
+// the vehicle; without point_mass_first it hovers until the full plan.
+TEST(Controller, GivenAsyncPlanningWhenMissionSetThenItHoversFliesThePointMassThenTheFullPlan) {
   const models::VehicleParams vp;
-  NmpcParams p = uncapped(nmpc_preset("fast"));
-  p.reference.plan_async = true;
-  NmpcController ctl(p, vp);
-  const models::State x0 = models::hover_state(Eigen::Vector3d(0.0, 0.0, 1.0));
-  ctl.set_mission(one_target_mission(), x0);
-  const models::Input u0 = ctl.update(0.0, x0);
-  expect_within_limits(u0, vp);
-  EXPECT_TRUE(ctl.planned().full.empty());  // not waited for
-  EXPECT_NE(ctl.status().text.find("planning"), std::string::npos) << ctl.status().text;
-  EXPECT_LT((ctl.reference().p_W.back() - x0.segment<3>(kP)).norm(), 1e-12);  // hovers where it was
-  double t = 0.0;
-  while (ctl.planned().full.empty() && t < 60.0) {  // wall time for the worker; the clock for the loop
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    t += 0.01;
-    ctl.update(t, x0);
+  for (const bool point_mass_first : {true, false}) {
+    SCOPED_TRACE(point_mass_first ? "point mass first" : "full plan only");
+    NmpcParams p = uncapped(nmpc_preset("fast"));
+    p.reference.plan_async = true;
+    p.reference.point_mass_first = point_mass_first;
+    NmpcController ctl(p, vp);
+    const models::State x0 = models::hover_state(Eigen::Vector3d(0.0, 0.0, 1.0));
+    ctl.set_mission(one_target_mission(), x0);
+    const models::Input u0 = ctl.update(0.0, x0);
+    expect_within_limits(u0, vp);
+    EXPECT_TRUE(ctl.planned().full.empty());  // not waited for
+    EXPECT_NE(ctl.status().text.find("planning"), std::string::npos) << ctl.status().text;
+    EXPECT_LT((ctl.reference().p_W.back() - x0.segment<3>(kP)).norm(), 1e-12);  // hovers where it was
+    double t = 0.0;
+    bool saw_point_mass = false;
+    // Wall time for the worker; the clock for the loop. The vehicle stays at x0, so the
+    // full plan is swapped in at its start.
+    while ((ctl.planned().full.empty() || ctl.flying_point_mass()) && t < 60.0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      t += 0.01;
+      ctl.update(t, x0);
+      if (ctl.flying_point_mass()) {
+        saw_point_mass = true;
+        EXPECT_NE(ctl.status().text.find("flying the point mass"), std::string::npos) << ctl.status().text;
+        EXPECT_EQ(ctl.planned().full.x.size(), ctl.planned().point_mass.x.size());
+      }
+    }
+    EXPECT_EQ(saw_point_mass, point_mass_first);  // the point mass takes ~0.2 s, the full model > 1 s
+    ASSERT_TRUE(ctl.planned().ok()) << ctl.planned().reason;
+    EXPECT_FALSE(ctl.flying_point_mass());
+    EXPECT_GT(ctl.planned().planned_s, 0.0);  // the full model's plan (a point mass leaves it 0)
+    EXPECT_EQ(ctl.status().text.find("planning"), std::string::npos) << ctl.status().text;
+    double fastest = 0.0;  // the reference is the trajectory now
+    for (const auto& x : ctl.reference().x) fastest = std::max(fastest, x.segment<3>(models::kV).norm());
+    EXPECT_GT(fastest, 0.5);
+    // A new mission while nothing is in flight plans again; the old plan is not kept.
+    ctl.set_mission(one_target_mission(), x0);
+    ctl.update(t + 0.01, x0);
+    EXPECT_TRUE(ctl.planned().full.empty());
+    EXPECT_FALSE(ctl.flying_point_mass());
   }
-  ASSERT_TRUE(ctl.planned().ok()) << ctl.planned().reason;
-  EXPECT_EQ(ctl.status().text.find("planning"), std::string::npos) << ctl.status().text;
-  double fastest = 0.0;  // the reference is the trajectory now
-  for (const auto& x : ctl.reference().x) fastest = std::max(fastest, x.segment<3>(models::kV).norm());
-  EXPECT_GT(fastest, 0.5);
-  // A new mission while nothing is in flight plans again; the old plan is not kept.
-  ctl.set_mission(one_target_mission(), x0);
-  ctl.update(t + 0.01, x0);
-  EXPECT_TRUE(ctl.planned().full.empty());
 }
 
 TEST(Controller, GivenTrajectoryModeWhenATargetIsInsideAKeepOutThenItHoldsAndSaysWhy) {
@@ -1001,6 +1019,45 @@ TEST(Params, GivenNmpcMemberOfConfigWhenLoadedThenPresetIsTheBaseOfTheOverrides)
   const HostConfig c = load_host("nmpc:\n  preset: paper\n  ocp:\n    N: 15\n");
   const HostConfig again = load_host(dump_config(c));
   expect_same(again.nmpc, c.nmpc);
+}
+
+}  // namespace
+}  // namespace vlrr::nmpc
+
+namespace vlrr::nmpc {
+namespace {
+
+// The start-up check of the NMPC node (issue 18): a configuration that cannot solve within
+// its period is refused with the measured figures; the presets pass. The check estimates an
+// idle core's solve from iteration counts (deterministic) and the cheapest iterations, so a
+// loaded machine does not decide it.
+TEST(SolveFit, GivenThePresetsWhenProbedThenEachFitsTheTenMillisecondPeriod) {
+  for (const char* preset : {"paper", "default", "fast"}) {
+    const SolveFit f = probe_solve_fit(nmpc_preset(preset), models::VehicleParams{}, 100.0);
+    EXPECT_TRUE(f.fits) << preset << ": " << f.reason;
+    EXPECT_GE(f.solves, 70) << preset;
+    EXPECT_GT(f.iteration_ms, 0.0) << preset;
+    EXPECT_LE(f.estimate_p90_ms, 0.8 * f.period_ms) << preset << ": " << f.summary();
+  }
+}
+
+TEST(SolveFit, GivenAHorizonOfFortyEightWhenProbedThenRefusedNamingTheCapAndTheFigures) {
+  NmpcParams p = nmpc_preset("default");
+  p.ocp.N = 48;
+  const SolveFit f = probe_solve_fit(p, models::VehicleParams{}, 100.0);
+  EXPECT_FALSE(f.fits) << f.summary();
+  EXPECT_GT(f.estimate_p90_ms, 0.8 * f.period_ms);
+  EXPECT_NE(f.reason.find("N 48"), std::string::npos) << f.reason;
+  EXPECT_NE(f.reason.find("of the 10.0 ms control period"), std::string::npos) << f.reason;
+  EXPECT_NE(f.reason.find("iterations x"), std::string::npos) << f.reason;
+}
+
+TEST(SolveFit, GivenACapLiftedAboveThePeriodThenItFitsWithAWarning) {
+  NmpcParams p = nmpc_preset("paper");
+  p.solver.max_cpu_time_s = 0.5;  // recorded playback: solves capped by iterations only
+  const SolveFit f = probe_solve_fit(p, models::VehicleParams{}, 100.0);
+  EXPECT_TRUE(f.fits) << f.reason;
+  EXPECT_NE(f.warning.find("not below the control period 10.0 ms"), std::string::npos) << f.warning;
 }
 
 }  // namespace

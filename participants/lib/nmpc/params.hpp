@@ -212,6 +212,14 @@ struct ReferenceParams {
   // DDS node sets it; a lockstep flight plans synchronously, so it is deterministic).
   bool plan_async = false;
   int plan_nice = 10;  // the worker's nice value above the control loop's (0: the same)
+  // plan_async: fly the planner's point mass (its warm start, ready in a few hundred ms) as
+  // soon as it is solved, and swap the full model's plan in when that is ready, re-timed to
+  // the point closest to the vehicle (replanned from where it is when that is farther than
+  // replan_distance_m). Off (the default): hover until the full plan is ready. Measured over
+  // DDS on scene 1 (fast preset): on, 8.2 and 27.7 s with 136 and 661 vetoes (the point mass
+  // turns without rate limits, which the monitor's brake cannot certify, and the control
+  // loop shares the cores with the full model's solve); off, 7.7 and 7.9 s with none.
+  bool point_mass_first = false;
   // Fly through intermediate targets: once the previous plan passes within capture_radius_m
   // of the current target (closest node k*), nodes after k* reference the next target,
   // node k* gets gate_weight × the position weight, and the velocity weight of nodes up to
@@ -233,6 +241,7 @@ struct ReferenceParams {
     v("certify", certify);
     v("plan_async", plan_async);
     v("plan_nice", plan_nice, in_range(0, 19));
+    v("point_mass_first", point_mass_first);
     v("pass_through", pass_through);
     v("capture_radius_m", capture_radius_m, greater_than(0.0));
     v("gate_weight", gate_weight, at_least(0.0));

@@ -341,7 +341,8 @@ void certify_plan(const Problem& p, const PlannerParams& pp, const models::Vehic
 
 }  // namespace
 
-PlanResult plan(const Problem& p, const PlannerParams& pp, const models::VehicleParams& vp, const Certifier& certify) {
+PlanResult plan(const Problem& p, const PlannerParams& pp, const models::VehicleParams& vp, const Certifier& certify,
+                const PointMassReady& on_point_mass) {
   PlanResult r = check_problem(p, pp, vp);
   if (!r.ok()) return r;
   const auto t0 = std::chrono::steady_clock::now();
@@ -389,6 +390,16 @@ PlanResult plan(const Problem& p, const PlannerParams& pp, const models::Vehicle
     return r;
   }
   std::stable_sort(solved.begin(), solved.end(), [](const Candidate& x, const Candidate& y) { return x.pm_s < y.pm_s; });
+  if (on_point_mass) {
+    PlanResult pm;
+    pm.status = PlanStatus::kOk;
+    pm.order = solved.front().order;
+    pm.point_mass = solved.front().pm;
+    pm.point_mass_s = solved.front().pm_s;
+    pm.point_mass_stats = solved.front().stats;
+    pm.order_ms = r.order_ms;
+    on_point_mass(pm);
+  }
   bool have = false;
   for (std::size_t i = 0; i < solved.size() && static_cast<int>(i) < pp.orders_full; ++i) {
     SolveStats fs;

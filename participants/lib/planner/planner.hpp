@@ -231,9 +231,13 @@ Trajectory plan_full(const Problem& p, const std::vector<int>& order, const Traj
 
 // Everything: check, order, point mass, full model, and with a certifier the rounds of
 // certification. Never throws for a bad mission (the status says why); throws
-// std::runtime_error if Ipopt cannot start.
+// std::runtime_error if Ipopt cannot start. on_point_mass, if given, is called (on the
+// calling thread) as soon as the best order's point mass is solved, before the full model:
+// a PlanResult with status kOk, the order, point_mass, point_mass_s, point_mass_stats and
+// order_ms, and `full` empty (a caller can fly the point mass while the full model solves).
+using PointMassReady = std::function<void(const PlanResult&)>;
 PlanResult plan(const Problem& p, const PlannerParams& pp, const models::VehicleParams& vp,
-                const Certifier& certify = {});
+                const Certifier& certify = {}, const PointMassReady& on_point_mass = {});
 
 // The largest |rk4(x_n, u_n, t_{n+1} − t_n) − x_{n+1}| over the trajectory (the dynamics residual).
 double dynamics_residual(const Trajectory& t, const models::VehicleParams& vp);
