@@ -53,46 +53,43 @@ double median_of(std::vector<double> v) {
 
 }  // namespace
 
-MissionResult run_mission(const MissionOptions& opt, Shutdown& shutdown) {
+namespace {
+
+void check_options(const MissionOptions& opt) {
   if (opt.controller != "nmpc" && opt.controller != "autopilot")
     throw ConfigError("--controller: expected nmpc or autopilot, got '" + opt.controller + "'");
   if (opt.preset != "paper" && opt.preset != "default" && opt.preset != "fast")
     throw ConfigError("--preset: expected paper, default or fast, got '" + opt.preset + "'");
-  const Scene scene = load_scene(opt.scene_path);
-  const models::VehicleParams vehicle;
-  MissionResult r;
-  r.scene = scene.name;
-  r.controller = opt.controller;
-  r.preset = opt.controller == "nmpc" ? opt.preset : "px4-defaults";
-  r.targets_total = static_cast<int>(scene.targets.size());
-  r.out_dir = opt.out_dir;
-  const std::string command = opt.command.empty() ? scene.command : opt.command;
+}
 
-  // Output folders; the photo.
+// The output folders and the photo (rendered or loaded) in them; the photo's PNG bytes.
+std::vector<uint8_t> write_photo(const MissionOptions& opt, const Scene& scene, cv::Mat& photo, MissionResult& r) {
   std::error_code ec;
   fs::create_directories(fs::path(opt.out_dir) / "config", ec);
   fs::create_directories(fs::path(opt.out_dir) / "logs", ec);
   if (ec) throw std::runtime_error("cannot create " + opt.out_dir + ": " + ec.message());
-  const cv::Mat photo = launch::mission_photo(scene, opt.image_path, opt.seed);
+  photo = launch::mission_photo(scene, opt.image_path, opt.seed);
   const std::string photo_path = (fs::path(opt.out_dir) / "photo.png").string();
-  const std::vector<uint8_t> png = launch::png_of(photo);
+  std::vector<uint8_t> png = launch::png_of(photo);
   { std::ofstream(photo_path, std::ios::binary).write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size())); }
   r.files.push_back(photo_path);
+  return png;
+}
 
-  // Configs of every participant.
+int domain_of(const MissionOptions& opt) {
+  if (opt.domain >= 0) return opt.domain;
+  const char* env = std::getenv("ROS_DOMAIN_ID");
+  return env && *env ? std::atoi(env) : 0;
+}
+
+// Every participant's config written and its process started, in launch order.
+void start_participants(const MissionOptions& opt, const Scene& scene, const std::string& qos, int domain,
+                        launch::ChildSet& children) {
   const std::string bin = opt.bin_dir.empty() ? executable_dir() : opt.bin_dir;
-  const std::string qos = opt.qos_file.empty() ? std::string(VLRR_SOURCE_DIR) + "/qos/local.xml" : opt.qos_file;
-  int domain = opt.domain;
-  if (domain < 0) {
-    const char* env = std::getenv("ROS_DOMAIN_ID");
-    domain = env && *env ? std::atoi(env) : 0;
-  }
-  r.domain = domain;
   launch::MocapLink mocap;
   mocap.port = launch::free_udp_port();
   std::map<std::string, YAML::Node> cfg =
       launch::participant_configs(scene, opt.scene_path, opt.controller, opt.preset, opt.seed, mocap);
-  launch::ChildSet children;
   auto order = launch::participant_order(opt.controller);
   if (opt.viz) {
     order.emplace_back("viz", "vlrr-viz");
@@ -104,77 +101,69 @@ MissionResult run_mission(const MissionOptions& opt, Shutdown& shutdown) {
     children.start(name, argv, cfg[name], (fs::path(opt.out_dir) / "config").string(),
                    (fs::path(opt.out_dir) / "logs").string(), opt.extra_config_dir);
   }
-  auto dead_child = [&]() { return children.dead(); };
-  auto progress = [&](const std::string& line) {
+}
+
+// A running mission: the participants, the operator's participant and what it heard.
+struct Flight {
+  const MissionOptions& opt;
+  Shutdown& shutdown;
+  launch::ChildSet& children;
+  launch::Bus& bus;
+  MissionResult& r;
+
+  void progress(const std::string& line) const {
     if (opt.progress) std::fprintf(stderr, "%s\n", line.c_str());
-  };
-  progress("mission '" + scene.name + "': " + std::to_string(children.size()) + " participants on DDS domain " +
-           std::to_string(domain) + " (" + qos + "), logs in " + opt.out_dir + "/logs");
-
-  // The operator's participant.
-  dds::QosOptions q;
-  q.qos_file = qos;
-  q.domain = domain;
-  q.keystore = opt.keystore;
-  // The bus first: the participant's reader callbacks write to it until the participant
-  // is gone, so it must outlive the participant (destroyed in reverse order).
-  launch::Bus bus;
-  dds::Participant part("operator", q);
-  const std::string request_id = scene.name + "-" + std::to_string(SystemClock().now_ns());
-  auto& req_w = part.writer<vlrr_msgs::msg::dds_::MissionRequest_PubSubType>(topics::mission_request());
-  launch::attach(part, bus, request_id);
-
-  auto finish = [&](const std::string& error) {
+  }
+  void stop_children() {
     const int killed = children.stop(5.0);
     if (killed > 0) progress(std::to_string(killed) + " participant(s) had to be killed after 5 s");
+  }
+  MissionResult finish(const std::string& error) {
+    stop_children();
     r.error = error;
     return r;
-  };
+  }
 
   // 1. Every participant up: truth flowing, the controller and the monitor speaking,
-  //    perception listening.
-  const double t_start = monotonic_s();
-  std::string waiting;
-  for (;;) {
-    if (shutdown.requested()) return finish("interrupted while starting");
-    const std::string dead = dead_child();
-    if (!dead.empty()) return finish(dead);
-    {
-      std::lock_guard<std::mutex> l(bus.m);
-      waiting.clear();
-      if (!bus.have_truth) waiting += " simulator";
-      if (!bus.have_status) waiting += " " + opt.controller + " (needs odometry from mocap_ingest)";
-      if (!bus.have_safety) waiting += " safety_monitor";
+  //    perception listening. An error, or "" when up.
+  std::string wait_until_up(const dds::Writer<vlrr_msgs::msg::dds_::MissionRequest_>& req_w, const std::string& command) {
+    const double t_start = monotonic_s();
+    std::string waiting;
+    for (;;) {
+      if (shutdown.requested()) return "interrupted while starting";
+      const std::string dead = children.dead();
+      if (!dead.empty()) return dead;
+      {
+        std::lock_guard<std::mutex> l(bus.m);
+        waiting.clear();
+        if (!bus.have_truth) waiting += " simulator";
+        if (!bus.have_status) waiting += " " + opt.controller + " (needs odometry from mocap_ingest)";
+        if (!bus.have_safety) waiting += " safety_monitor";
+      }
+      if (req_w.matched() < 1) waiting += " perception";
+      if (waiting.empty()) break;
+      if (monotonic_s() - t_start > opt.startup_timeout_s)
+        return "participants not up after " + fixed(opt.startup_timeout_s, 0) + " s: waiting for" + waiting;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    if (req_w.matched() < 1) waiting += " perception";
-    if (waiting.empty()) break;
-    if (monotonic_s() - t_start > opt.startup_timeout_s)
-      return finish("participants not up after " + fixed(opt.startup_timeout_s, 0) + " s: waiting for" + waiting);
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    progress("all participants up in " + fixed(monotonic_s() - t_start, 2) + " s; submitting: \"" + command + "\"");
+    return "";
   }
-  progress("all participants up in " + fixed(monotonic_s() - t_start, 2) + " s; submitting: \"" +
-           command + "\"");
 
-  // 2. Submit the request.
-  const vlrr_msgs::msg::dds_::MissionRequest_ req = launch::make_request(request_id, scene, command, png);
-  const double t_submit = monotonic_s();
-  if (!req_w.write(req)) return finish("DDS refused the MissionRequest");
-
-  // 3. The plan.
-  for (;;) {
-    if (shutdown.requested()) return finish("interrupted while waiting for the plan");
-    const std::string dead = dead_child();
-    if (!dead.empty()) return finish(dead);
-    {
-      std::lock_guard<std::mutex> l(bus.m);
-      if (bus.have_plan) break;
+  // 3. The plan, copied into the result. An error, or "" with the plan's time in t_plan.
+  std::string wait_for_plan(double t_submit, double& t_plan) {
+    for (;;) {
+      if (shutdown.requested()) return "interrupted while waiting for the plan";
+      const std::string dead = children.dead();
+      if (!dead.empty()) return dead;
+      {
+        std::lock_guard<std::mutex> l(bus.m);
+        if (bus.have_plan) break;
+      }
+      if (monotonic_s() - t_submit > opt.plan_timeout_s)
+        return "no plan from perception after " + fixed(opt.plan_timeout_s, 0) + " s";
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
-    if (monotonic_s() - t_submit > opt.plan_timeout_s)
-      return finish("no plan from perception after " + fixed(opt.plan_timeout_s, 0) + " s");
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  double t_plan;
-  {
     std::lock_guard<std::mutex> l(bus.m);
     t_plan = bus.plan_at;
     for (const auto& t : bus.plan.targets())
@@ -183,55 +172,38 @@ MissionResult run_mission(const MissionOptions& opt, Shutdown& shutdown) {
     for (const auto& o : bus.plan.obstacles())
       r.plan_obstacles.push_back({Eigen::Vector3d(o.position().x(), o.position().y(), o.position().z()), o.pixel_u(),
                                   o.pixel_v(), o.radius_m(), o.label()});
-  }
-  r.perception_s = t_plan - t_submit;
-  r.total_s = r.perception_s;
-  {
-    std::lock_guard<std::mutex> l(bus.m);
+    r.perception_s = t_plan - t_submit;
+    r.total_s = r.perception_s;
     if (bus.plan.status() != vlrr_msgs::msg::MissionPlan_Constants::STATUS_OK)
-      return finish("perception could not plan: " + bus.plan.error());
+      return "perception could not plan: " + bus.plan.error();
+    return "";
   }
-  r.targets_total = static_cast<int>(r.plan_targets.size());
-  progress("plan after " + fixed(r.perception_s, 3) + " s: " + std::to_string(r.plan_targets.size()) +
-           " targets, " + std::to_string(r.plan_obstacles.size()) + " obstacles; flying with " + opt.controller);
 
-  // 4. The flight.
-  double next_progress = monotonic_s() + 1.0;
-  std::string error;
-  for (;;) {
-    const double now = monotonic_s();
-    if (shutdown.requested()) {
-      error = "interrupted during the flight";
-      break;
-    }
-    const std::string dead = dead_child();
-    if (!dead.empty()) {
-      error = dead;
-      break;
-    }
-    bool complete = false;
-    {
-      std::lock_guard<std::mutex> l(bus.m);
-      complete = bus.complete_at >= 0;
-      if (now >= next_progress || complete) {
-        next_progress = now + 1.0;
-        progress(launch::progress_line(bus, now - t_plan));
+  // 4. Until every target is reached (""), or the error that ended the flight.
+  std::string fly(double t_plan) {
+    double next_progress = monotonic_s() + 1.0;
+    for (;;) {
+      const double now = monotonic_s();
+      if (shutdown.requested()) return "interrupted during the flight";
+      const std::string dead = children.dead();
+      if (!dead.empty()) return dead;
+      bool complete = false;
+      {
+        std::lock_guard<std::mutex> l(bus.m);
+        complete = bus.complete_at >= 0;
+        if (now >= next_progress || complete) {
+          next_progress = now + 1.0;
+          progress(launch::progress_line(bus, now - t_plan));
+        }
       }
+      if (complete) return "";
+      if (now - t_plan > opt.timeout_s) return "timeout: not every target reached after " + fixed(opt.timeout_s, 0) + " s";
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
-    if (complete) break;
-    if (now - t_plan > opt.timeout_s) {
-      error = "timeout: not every target reached after " + fixed(opt.timeout_s, 0) + " s";
-      break;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  // Hover a moment after the last target (part of the plots, not of flight_s).
-  if (error.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  const int killed = children.stop(5.0);
-  if (killed > 0) progress(std::to_string(killed) + " participant(s) had to be killed after 5 s");
 
-  // 5. The result.
-  {
+  // 5. What the bus heard, into the result (times from the plan).
+  void collect(double t_submit, double t_plan) {
     std::lock_guard<std::mutex> l(bus.m);
     r.targets_reached = bus.have_status ? static_cast<int>(bus.status.targets_reached()) : 0;
     if (bus.complete_at >= 0) {
@@ -256,11 +228,15 @@ MissionResult run_mission(const MissionOptions& opt, Shutdown& shutdown) {
       r.commands.push_back(c);
     }
   }
+};
+
+// Clearance to the scene's true obstacles, collisions, and the largest miss of a true target.
+void score_against_truth(const Scene& scene, double vehicle_radius_m, MissionResult& r) {
   r.min_clearance_m = std::numeric_limits<double>::infinity();
-  const std::vector<world::Obstacle> truth = scene.world_obstacles();  // the result's clearance is to these
+  const std::vector<world::Obstacle> truth = scene.world_obstacles();
   bool inside = false;
   for (const auto& s : r.trajectory) {
-    const double c = world::clearance_m(truth, s.p_W, vehicle.radius_m);
+    const double c = world::clearance_m(truth, s.p_W, vehicle_radius_m);
     r.min_clearance_m = std::min(r.min_clearance_m, c);
     if (c < 0 && !inside) ++r.collisions;
     inside = c < 0;
@@ -272,14 +248,14 @@ MissionResult run_mission(const MissionOptions& opt, Shutdown& shutdown) {
     r.max_target_miss_m = std::max(r.max_target_miss_m, best);
   }
   if (!std::isfinite(r.min_clearance_m)) r.min_clearance_m = -1.0;  // no obstacles: JSON has no inf
-  r.success = error.empty() && r.targets_reached == r.targets_total && r.collisions == 0;
-  if (error.empty() && r.collisions > 0) error = std::to_string(r.collisions) + " collision(s) with the true obstacles";
-  r.error = error;
+}
 
-  // 6. Files.
+// The plots, the annotated detection image and the samples as CSV (opt.plots), result.json.
+void write_files(const MissionOptions& opt, const Scene& scene, const cv::Mat& photo, const std::string& command,
+                 double vehicle_radius_m, MissionResult& r) {
   if (opt.plots) {
     const double acceptance = 0.15;
-    auto files = write_plots(scene, r, vehicle.radius_m, kKeepOutMargin, acceptance, opt.out_dir);
+    auto files = write_plots(scene, r, vehicle_radius_m, kKeepOutMargin, acceptance, opt.out_dir);
     r.files.insert(r.files.end(), files.begin(), files.end());
     // The annotated detection image: what perception reported, on the photo.
     cv::Mat ann = photo.clone();
@@ -297,17 +273,78 @@ MissionResult run_mission(const MissionOptions& opt, Shutdown& shutdown) {
     const std::string ann_path = (fs::path(opt.out_dir) / "detection.png").string();
     if (cv::imwrite(ann_path, ann)) r.files.push_back(ann_path);
     // The samples as CSV, for anyone's own plots.
+    const std::vector<world::Obstacle> truth = scene.world_obstacles();
     const std::string csv = (fs::path(opt.out_dir) / "trajectory.csv").string();
     std::ofstream f(csv);
     f << "t_s,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,clearance_m\n";
     for (const auto& s : r.trajectory)
       f << s.t_s << "," << s.p_W.x() << "," << s.p_W.y() << "," << s.p_W.z() << "," << s.v_W.x() << "," << s.v_W.y()
-        << "," << s.v_W.z() << "," << world::clearance_m(truth, s.p_W, vehicle.radius_m) << "\n";
+        << "," << s.v_W.z() << "," << world::clearance_m(truth, s.p_W, vehicle_radius_m) << "\n";
     if (f) r.files.push_back(csv);
   }
   const std::string res_path = (fs::path(opt.out_dir) / "result.json").string();
   std::ofstream(res_path) << to_json(r).dump(2) << "\n";
   r.files.push_back(res_path);
+}
+
+}  // namespace
+
+MissionResult run_mission(const MissionOptions& opt, Shutdown& shutdown) {
+  check_options(opt);
+  const Scene scene = load_scene(opt.scene_path);
+  const models::VehicleParams vehicle;
+  MissionResult r;
+  r.scene = scene.name;
+  r.controller = opt.controller;
+  r.preset = opt.controller == "nmpc" ? opt.preset : "px4-defaults";
+  r.targets_total = static_cast<int>(scene.targets.size());
+  r.out_dir = opt.out_dir;
+  const std::string command = opt.command.empty() ? scene.command : opt.command;
+  cv::Mat photo;
+  const std::vector<uint8_t> png = write_photo(opt, scene, photo, r);
+
+  const std::string qos = opt.qos_file.empty() ? std::string(VLRR_SOURCE_DIR) + "/qos/local.xml" : opt.qos_file;
+  const int domain = domain_of(opt);
+  r.domain = domain;
+  launch::ChildSet children;
+  start_participants(opt, scene, qos, domain, children);
+  // The bus first: the participant's reader callbacks write to it until the participant
+  // is gone, so it must outlive the participant (destroyed in reverse order).
+  launch::Bus bus;
+  Flight flight{opt, shutdown, children, bus, r};
+  flight.progress("mission '" + scene.name + "': " + std::to_string(children.size()) + " participants on DDS domain " +
+                  std::to_string(domain) + " (" + qos + "), logs in " + opt.out_dir + "/logs");
+
+  // The operator's participant.
+  dds::QosOptions q;
+  q.qos_file = qos;
+  q.domain = domain;
+  q.keystore = opt.keystore;
+  dds::Participant part("operator", q);
+  const std::string request_id = scene.name + "-" + std::to_string(SystemClock().now_ns());
+  auto& req_w = part.writer<vlrr_msgs::msg::dds_::MissionRequest_PubSubType>(topics::mission_request());
+  launch::attach(part, bus, request_id);
+
+  if (std::string e = flight.wait_until_up(req_w, command); !e.empty()) return flight.finish(e);
+  // 2. Submit the request.
+  const vlrr_msgs::msg::dds_::MissionRequest_ req = launch::make_request(request_id, scene, command, png);
+  const double t_submit = monotonic_s();
+  if (!req_w.write(req)) return flight.finish("DDS refused the MissionRequest");
+  double t_plan = 0.0;
+  if (std::string e = flight.wait_for_plan(t_submit, t_plan); !e.empty()) return flight.finish(e);
+  r.targets_total = static_cast<int>(r.plan_targets.size());
+  flight.progress("plan after " + fixed(r.perception_s, 3) + " s: " + std::to_string(r.plan_targets.size()) +
+                  " targets, " + std::to_string(r.plan_obstacles.size()) + " obstacles; flying with " + opt.controller);
+  std::string error = flight.fly(t_plan);
+  // Hover a moment after the last target (part of the plots, not of flight_s).
+  if (error.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  flight.stop_children();
+  flight.collect(t_submit, t_plan);
+  score_against_truth(scene, vehicle.radius_m, r);
+  r.success = error.empty() && r.targets_reached == r.targets_total && r.collisions == 0;
+  if (error.empty() && r.collisions > 0) error = std::to_string(r.collisions) + " collision(s) with the true obstacles";
+  r.error = error;
+  write_files(opt, scene, photo, command, vehicle.radius_m, r);
   return r;
 }
 
