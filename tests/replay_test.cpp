@@ -69,7 +69,7 @@ struct Command {
 };
 
 Command to_command(const vlrr_msgs::msg::dds_::MotorCommand_& m) {
-  return {stamp_ns(m.stamp()), m.source(), m.force_N()};
+  return {stamp_ns(m.stamp()), m.source(), m.force_newton()};
 }
 
 std::vector<Command> bag_commands(const std::string& dir, const std::string& topic) {

@@ -60,7 +60,7 @@ int vlrr_security(const std::vector<std::string>& args, std::string* err = nullp
 std::unique_ptr<Process> approved_publisher(const std::string& keystore, const std::string& enclave,
                                             const std::string& source) {
   std::vector<std::string> argv = {"vlrr", "topic", "pub", topics::control_approved().ros_name,
-                                   "{source: " + source + ", force_N: [1.0, 1.0, 1.0, 1.0]}", "-r", "50",
+                                   "{source: " + source + ", force_newton: [1.0, 1.0, 1.0, 1.0]}", "-r", "50",
                                    "--qos", local_qos(), "--domain", domain()};
   if (!keystore.empty()) argv.insert(argv.end(), {"--keystore", keystore, "--enclave", enclave});
   return std::make_unique<Process>(argv, std::map<std::string, std::string>{{"VLRR_QOS_DIR",

@@ -267,7 +267,7 @@ void attach(dds::Participant& part, Bus& bus, const std::string& request_id) {
   part.reader<vlrr_msgs::msg::dds_::MotorCommand_PubSubType>(
       topics::control_approved(), [&bus](const vlrr_msgs::msg::dds_::MotorCommand_& m, const dds::SampleMeta&) {
         mission::CommandSample c;
-        for (int i = 0; i < 4; ++i) c.force_N[i] = m.force_N()[static_cast<std::size_t>(i)];
+        for (int i = 0; i < 4; ++i) c.force_N[i] = m.force_newton()[static_cast<std::size_t>(i)];
         c.fallback = m.source().rfind("fallback", 0) == 0;
         const double now = monotonic_s();
         std::lock_guard<std::mutex> l(bus.m);

@@ -88,13 +88,13 @@ vlrr_msgs::msg::dds_::MotorCommand_ to_motor_command(const models::Input& u, int
   m.stamp(to_time(stamp_ns));
   m.seq(seq);
   m.source(source);
-  for (int i = 0; i < 4; ++i) m.force_N()[static_cast<std::size_t>(i)] = u[i];
+  for (int i = 0; i < 4; ++i) m.force_newton()[static_cast<std::size_t>(i)] = u[i];
   return m;
 }
 
 models::Input from_motor_command(const vlrr_msgs::msg::dds_::MotorCommand_& m) {
   models::Input u;
-  for (int i = 0; i < 4; ++i) u[i] = m.force_N()[static_cast<std::size_t>(i)];
+  for (int i = 0; i < 4; ++i) u[i] = m.force_newton()[static_cast<std::size_t>(i)];
   return u;
 }
 
