@@ -51,8 +51,24 @@ for p in "${packages[@]}"; do
   fi
 done
 
+# The npm clients that judge the stack's output (tests/npm), pinned by its package-lock.json;
+# only for the test command. Installed again only when the lock file changed.
+install_npm_clients() {
+  [ "$want_test" = 1 ] || return 0
+  local dir
+  dir="$(cd "$(dirname "$0")/.." && pwd)/tests/npm"
+  if [ -f "$dir/node_modules/.vlrr-lock" ] && cmp -s "$dir/package-lock.json" "$dir/node_modules/.vlrr-lock"; then
+    echo "install-deps: npm clients present (tests/npm)"
+    return 0
+  fi
+  echo "install-deps: npm ci in tests/npm"
+  npm ci --prefix "$dir" --no-audit --no-fund --loglevel=error
+  cp "$dir/package-lock.json" "$dir/node_modules/.vlrr-lock"
+}
+
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#packages[@]} packages present"
+  install_npm_clients
   exit 0
 fi
 
@@ -67,3 +83,4 @@ if [ -z "$(find /var/lib/apt/lists -maxdepth 1 -name '*Packages*' -mtime -1 2>/d
   $SUDO apt-get update -q
 fi
 $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+install_npm_clients

@@ -84,3 +84,10 @@ if(TARGET vlrr-nmpc AND TARGET vlrr-safety-monitor AND TARGET vlrr-perception)
   add_dependencies(test_security_mission vlrr vlrr-simulator vlrr-mocap-ingest vlrr-nmpc vlrr-safety-monitor
                    vlrr-perception)
 endif()
+
+# The ROS 2 .msg form of vlrr_msgs (vlrr msgs export / samples) judged by Foxglove's own
+# npm libraries: every definition parses, every type's sample decodes to its values.
+add_test(NAME FoxgloveRosmsg.GivenEveryVlrrMsgsTypeThenFoxgloveParsesItsDefinitionAndDecodesItsSample
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/npm/run_rosmsg.sh $<TARGET_FILE:vlrr> ${CMAKE_CURRENT_BINARY_DIR}/rosmsg)
+set_tests_properties(FoxgloveRosmsg.GivenEveryVlrrMsgsTypeThenFoxgloveParsesItsDefinitionAndDecodesItsSample
+                     PROPERTIES TIMEOUT 120 LABELS npm)

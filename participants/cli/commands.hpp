@@ -52,6 +52,7 @@ void add_mission_submit_command(CLI::App* mission, Context& ctx);  // mission su
 void add_deploy_commands(CLI::App& app, Context& ctx);  // deploy run, check, profile (deploy_cmd.cpp)
 void add_bag_commands(CLI::App& app, Context& ctx);  // bag record, info, play (bag_cmd.cpp)
 void add_security_commands(CLI::App& app, Context& ctx);  // security keystore, enclaves (security_cmd.cpp)
+void add_msgs_commands(CLI::App& app, Context& ctx);  // msgs export, show, samples (msgs_cmd.cpp)
 // --keystore and --enclave on a DDS command (security_cmd.cpp); the CLI's enclave defaults to /vlrr/tools.
 void add_security_options(CLI::App* c, CommonOptions& o);
 void add_bench_security_command(CLI::App* bench, Context& ctx);  // bench security (bench_security.cpp)

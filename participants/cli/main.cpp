@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   vlrr::cli::add_deploy_commands(app, ctx);
   vlrr::cli::add_bag_commands(app, ctx);
   vlrr::cli::add_security_commands(app, ctx);
+  vlrr::cli::add_msgs_commands(app, ctx);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

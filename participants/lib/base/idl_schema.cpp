@@ -150,10 +150,6 @@ class Parser {
       }
     }
   }
-  void skip_to_semicolon() {
-    while (next() != ";") {
-    }
-  }
 
   void definitions(const std::string& scope) {
     while (!at_end() && peek() != "}") {
@@ -168,7 +164,14 @@ class Parser {
       } else if (kw == "struct") {
         structure(scope);
       } else if (kw == "const") {
-        skip_to_semicolon();
+        Constant c;
+        c.type = type(scope);
+        c.name = ident();
+        expect("=");
+        while (!at_end() && peek() != ";") c.value += next();
+        expect(";");
+        const std::string module = scope.size() >= 2 ? scope.substr(0, scope.size() - 2) : scope;
+        schema_.constants_[module].push_back(std::move(c));
       } else if (kw == "typedef") {
         Type t = type(scope);
         const std::string name = ident();
@@ -364,6 +367,11 @@ void Schema::resolve_all() {
 const Struct* Schema::find(const std::string& scoped_name) const {
   auto it = structs_.find(scoped_name);
   return it == structs_.end() ? nullptr : &it->second;
+}
+
+const std::vector<Constant>* Schema::constants(const std::string& module) const {
+  const auto it = constants_.find(module);
+  return it == constants_.end() ? nullptr : &it->second;
 }
 
 std::vector<std::string> Schema::names() const {

@@ -2,7 +2,8 @@
 // driven by it: how `vlrr topic echo` and `vlrr bag` print any type of idl/ without code
 // per type. Handles the IDL subset the project and ROS 2 use: modules, structs, the
 // primitive types (IDL and ROS spellings), strings, bounded and unbounded sequences,
-// fixed arrays, nested and scoped type names; constants are skipped. No DDS in here.
+// fixed arrays, nested and scoped type names, and constants (kept by module, for the ROS 2
+// .msg form: participants/lib/base/ros_msg.hpp). No DDS in here.
 //
 // CDR layout (XCDR1, OMG CDR): a 4-byte encapsulation header (00 01 = little-endian,
 // 00 00 = big-endian), then each primitive aligned to its size (8 at most) counted from
@@ -48,6 +49,13 @@ struct Struct {
   std::vector<Field> fields;
 };
 
+// `const <type> NAME = VALUE;` of a module ("vlrr_msgs::msg::MissionPlan_Constants").
+struct Constant {
+  Type type;
+  std::string name;
+  std::string value;  // as written (a number or a literal)
+};
+
 class Schema {
  public:
   // Adds every struct of one IDL text; `file` names it in errors.
@@ -59,6 +67,8 @@ class Schema {
   // True when every named type that a struct uses is defined.
   bool complete() const { return resolved_; }
   std::vector<std::string> names() const;
+  // The constants of a module (scoped, without a trailing "::"); nullptr when it has none.
+  const std::vector<Constant>* constants(const std::string& module) const;
 
   // CDR payload (with its 4-byte encapsulation header) of `type_name` to a YAML node.
   // Sequences/arrays longer than max_elements print as "<sequence of N elements>" (0: all).
@@ -75,6 +85,7 @@ class Schema {
   void resolve_all();
   std::map<std::string, Struct> structs_;
   std::map<std::string, Type> typedefs_;
+  std::map<std::string, std::vector<Constant>> constants_;
   bool resolved_ = true;
   friend class Parser;
 };

@@ -1,0 +1,26 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>vlrr_msgs</name>
+  <version>0.1.0</version>
+  <description>The VLRR stack's own message types (MissionRequest, MissionPlan, PlanPoint, CameraModel,
+    MotorCommand, NmpcStatus, SafetyStatus), generated at build time from the stack's idl/ by
+    `vlrr msgs export`, so that ros2 topic echo, ros2 bag and rclcpp nodes understand its topics.</description>
+  <maintainer email="vlrr@example.org">VLRR team</maintainer>
+  <license>Apache-2.0</license>
+
+  <buildtool_depend>ament_cmake</buildtool_depend>
+  <buildtool_depend>rosidl_default_generators</buildtool_depend>
+
+  <depend>builtin_interfaces</depend>
+  <depend>geometry_msgs</depend>
+  <depend>sensor_msgs</depend>
+  <depend>std_msgs</depend>
+
+  <exec_depend>rosidl_default_runtime</exec_depend>
+  <member_of_group>rosidl_interface_packages</member_of_group>
+
+  <export>
+    <build_type>ament_cmake</build_type>
+  </export>
+</package>
