@@ -33,6 +33,7 @@ set(VLRR_IDL_FILES
   vlrr_msgs/msg/MotorCommand.idl
   vlrr_msgs/msg/NmpcStatus.idl
   vlrr_msgs/msg/SafetyStatus.idl
+  vlrr_msgs/msg/OperatorCommand.idl
   tf2_msgs/msg/TFMessage.idl
   rmw_dds_common/msg/Gid.idl
   rmw_dds_common/msg/NodeEntitiesInfo.idl

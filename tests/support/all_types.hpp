@@ -32,6 +32,7 @@
 #include "vlrr_msgs/msg/NmpcStatusPubSubTypes.h"
 #include "vlrr_msgs/msg/PlanPointPubSubTypes.h"
 #include "vlrr_msgs/msg/SafetyStatusPubSubTypes.h"
+#include "vlrr_msgs/msg/OperatorCommandPubSubTypes.h"
 #include "tf2_msgs/msg/TFMessagePubSubTypes.h"
 
 #define VLRR_ALL_TYPES(X)                                                                                      \
@@ -66,6 +67,7 @@
   X(vlrr_msgs, MotorCommand)                                                                                   \
   X(vlrr_msgs, NmpcStatus)                                                                                     \
   X(vlrr_msgs, SafetyStatus)                                                                                   \
+  X(vlrr_msgs, OperatorCommand)                                                                                \
   X(tf2_msgs, TFMessage)
 // rmw_dds_common's types are left out: every participant registers ParticipantEntitiesInfo
 // for ros_discovery_info (ros_graph.hpp), so a probe topic of that type would share it.
