@@ -31,6 +31,30 @@
       </qos>
     </data_reader>
 
+    <!-- Operator commands (hold, resume, land, kill, arm, disarm): none may be lost, so
+         KEEP_ALL (a keep-last writer overwrites a sample not yet acknowledged), and a monitor
+         that starts late, or restarts, gets every one in order (TRANSIENT_LOCAL): a kill is
+         still in force. Heartbeat every 20 ms: a lost sample is repaired within 1-2 of them. -->
+    <data_writer profile_name="operator_command">
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+      <topic><historyQos><kind>KEEP_ALL</kind></historyQos></topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      </qos>
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>20000000</nanosec></heartbeatPeriod>
+      </times>
+    </data_writer>
+    <data_reader profile_name="operator_command">
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+      <topic><historyQos><kind>KEEP_ALL</kind></historyQos></topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+      </qos>
+    </data_reader>
+
     <!-- Markers, paths, status streams: RELIABLE as rviz2 subscribes (keep-last 5). -->
     <data_writer profile_name="reliable_volatile">
       <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>

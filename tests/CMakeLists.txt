@@ -27,7 +27,7 @@ endif()
 
 if(TARGET vlrr-safety-monitor)
   vlrr_add_test(test_safety_node SOURCES safety_node_test.cpp DEPS vlrr_convert vlrr_test_support TIMEOUT 120)
-  add_dependencies(test_safety_node vlrr-safety-monitor)
+  add_dependencies(test_safety_node vlrr-safety-monitor vlrr)
 endif()
 
 if(TARGET vlrr-nmpc AND TARGET vlrr-autopilot AND TARGET vlrr-safety-monitor AND TARGET vlrr-perception)

@@ -176,6 +176,46 @@ TEST(SafetyNode, GivenControllerSilentThenFallbackKeepsCommanding) {
   EXPECT_TRUE(mon.wait(5.0));
 }
 
+// GIVEN the monitor passing a hovering vehicle's proposals WHEN the operator runs
+// `vlrr mission hold` THEN the proposals are refused (fallback, OPERATOR_HOLD); `resume`
+// lets them pass again; `kill` cuts the motors (minimum force, LANDED, OPERATOR_KILL) and a
+// later `hold` is refused by the monitor (kill > hold). Every command exits 0 once
+// acknowledged.
+TEST(SafetyNode, GivenOperatorCommandsThenHoldRefusesResumePassesAndKillCutsTheMotors) {
+  const std::string domain = std::to_string(testing::test_domain());
+  Process mon({"vlrr-safety-monitor", "--qos", testing::local_qos(), "--domain", domain});
+  Rig rig;
+  ASSERT_TRUE(testing::eventually([&] { return rig.last_source() == "test"; }, 20.0)) << mon.err();
+  auto op = [&](const char* what) {
+    Process p({"vlrr", "mission", what, "--qos", testing::local_qos(), "--domain", domain, "--wait", "10"});
+    EXPECT_TRUE(p.wait(30.0)) << what;
+    EXPECT_EQ(p.exit_code(), 0) << what << ": " << p.err();
+    return p.out();
+  };
+  op("hold");
+  ASSERT_TRUE(testing::eventually([&] { return rig.last_source().rfind("fallback", 0) == 0; }, 5.0)) << rig.last_source();
+  ASSERT_TRUE(testing::eventually([&] { return (rig.last_status().reasons() & C::REASON_OPERATOR_HOLD) != 0; }, 5.0))
+      << rig.last_status().reason_text();
+  EXPECT_EQ(rig.last_status().state(), C::STATE_BRAKE);
+  op("resume");
+  ASSERT_TRUE(testing::eventually([&] { return rig.last_source() == "test"; }, 5.0)) << rig.last_source();
+  op("kill");
+  const models::VehicleParams vp;
+  ASSERT_TRUE(testing::eventually([&] { return rig.last_status().state() == C::STATE_LANDED; }, 5.0));
+  EXPECT_TRUE(rig.last_status().reasons() & C::REASON_OPERATOR_KILL) << rig.last_status().reason_text();
+  {
+    std::lock_guard<std::mutex> l(rig.m);
+    ASSERT_FALSE(rig.approved.empty());
+    for (double f : rig.approved.back().force_newton()) EXPECT_DOUBLE_EQ(f, vp.motor_force_min_N);
+  }
+  op("hold");  // acknowledged by DDS, refused by the monitor
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_EQ(rig.last_status().state(), C::STATE_LANDED);
+  mon.signal(SIGTERM);
+  EXPECT_TRUE(mon.wait(5.0));
+  EXPECT_NE(mon.err().find("hold: refused, killed (kill > hold)"), std::string::npos) << mon.err();
+}
+
 // GIVEN a config with an unknown key THEN the monitor refuses to start: exit code 2 and
 // the key named.
 TEST(SafetyNode, GivenBadConfigThenExitCodeTwoNamingTheKey) {

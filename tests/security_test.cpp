@@ -24,6 +24,7 @@
 #include "tests/support/process.hpp"
 #include "tests/support/dds_options.hpp"
 #include "vlrr_msgs/msg/MotorCommandPubSubTypes.h"
+#include "vlrr_msgs/msg/OperatorCommandPubSubTypes.h"
 
 namespace vlrr {
 namespace {
@@ -181,6 +182,13 @@ TEST_F(SecurityTest, GivenValidCredentialsWithoutPermissionThenWriterRefused) {
   EXPECT_THROW(nmpc.writer<CommandPST>(topics::control_approved()), ConfigError);
   EXPECT_NO_THROW(nmpc.writer<CommandPST>(topics::control_proposed()));
   EXPECT_THROW(listen(nmpc, log), ConfigError);
+  // The operator's commands (hold, land, kill): the operator's enclave only.
+  EXPECT_THROW(nmpc.writer<vlrr_msgs::msg::dds_::OperatorCommand_PubSubType>(topics::operator_command()), ConfigError);
+  dds::Participant perception("perception", secure(ks(), "perception"));
+  EXPECT_THROW(perception.writer<vlrr_msgs::msg::dds_::OperatorCommand_PubSubType>(topics::operator_command()),
+               ConfigError);
+  dds::Participant op("operator", secure(ks(), "operator"));
+  EXPECT_NO_THROW(op.writer<vlrr_msgs::msg::dds_::OperatorCommand_PubSubType>(topics::operator_command()));
 }
 
 // GIVEN a permissions document edited to grant the approved commands THEN the participant

@@ -9,6 +9,7 @@ target_link_libraries(vlrr PRIVATE vlrr_planner vlrr_plan_certifier)
 target_sources(vlrr PRIVATE bag_cmd.cpp)  # vlrr bag record | info | play
 target_link_libraries(vlrr PRIVATE vlrr_bag_node)
 target_sources(vlrr PRIVATE msgs_cmd.cpp)  # vlrr msgs export | show | samples
+target_sources(vlrr PRIVATE operator_cmd.cpp bench_operator.cpp)  # vlrr mission hold | ... | disarm, vlrr bench operator
 target_sources(vlrr PRIVATE security_cmd.cpp bench_security.cpp)  # vlrr security ..., vlrr bench security
 target_link_libraries(vlrr PRIVATE vlrr_keystore)
 # launch pieces shared by mission run, deploy run and mission submit; deployment files

@@ -49,6 +49,7 @@ void add_bench_mission_command(CLI::App* bench, Context& ctx);  // bench mission
 void add_mission_commands(CLI::App& app, Context& ctx);
 void add_plan_command(CLI::App& app, Context& ctx);  // plan (plan_cmd.cpp)
 void add_mission_submit_command(CLI::App* mission, Context& ctx);  // mission submit (submit_cmd.cpp)
+void add_operator_commands(CLI::App* mission, Context& ctx);  // mission hold | resume | land | kill | arm | disarm
 void add_deploy_commands(CLI::App& app, Context& ctx);  // deploy run, check, profile (deploy_cmd.cpp)
 void add_bag_commands(CLI::App& app, Context& ctx);  // bag record, info, play (bag_cmd.cpp)
 void add_security_commands(CLI::App& app, Context& ctx);  // security keystore, enclaves (security_cmd.cpp)
@@ -56,5 +57,6 @@ void add_msgs_commands(CLI::App& app, Context& ctx);  // msgs export, show, samp
 // --keystore and --enclave on a DDS command (security_cmd.cpp); the CLI's enclave defaults to /vlrr/tools.
 void add_security_options(CLI::App* c, CommonOptions& o);
 void add_bench_security_command(CLI::App* bench, Context& ctx);  // bench security (bench_security.cpp)
+void add_bench_operator_command(CLI::App* bench, Context& ctx);  // bench operator (bench_operator.cpp)
 
 }  // namespace vlrr::cli

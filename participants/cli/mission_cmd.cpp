@@ -12,6 +12,7 @@ void add_mission_commands(CLI::App& app, Context& ctx) {
   CLI::App* mis = app.add_subcommand("mission", "fly a mission end to end over DDS");
   mis->require_subcommand(1);
   add_mission_submit_command(mis, ctx);
+  add_operator_commands(mis, ctx);
   CLI::App* run = mis->add_subcommand(
       "run", "render (or load) the scene's photo, start every participant as its own process, fly, report");
   run->add_option("--scene", opt->scene_path, "scene file (scenes/*.yaml)")->required();

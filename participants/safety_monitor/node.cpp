@@ -8,6 +8,7 @@
 #include "participants/lib/dds/convert.hpp"
 #include "participants/lib/base/topics.hpp"
 #include "vlrr_msgs/msg/MissionPlanPubSubTypes.h"
+#include "vlrr_msgs/msg/OperatorCommandPubSubTypes.h"
 
 namespace vlrr::safety {
 
@@ -84,6 +85,21 @@ SafetyMonitorNode::SafetyMonitorNode(const NodeContext& ctx, const SafetyNodeCon
         spdlog::info("plan '{}': {} obstacles guarded", m.request_id(), mission.obstacles.size());
         std::lock_guard<std::mutex> l(mutex_);
         monitor_.set_mission(mission);
+      });
+  // The operator's commands: obeyed from the next tick, which runs at once.
+  ctx_.participant.reader<vlrr_msgs::msg::dds_::OperatorCommand_PubSubType>(
+      topics::operator_command(), [this](const vlrr_msgs::msg::dds_::OperatorCommand_& m, const dds::SampleMeta&) {
+        OperatorVerdict v;
+        {
+          std::lock_guard<std::mutex> l(mutex_);
+          v = monitor_.operator_command(m.command(), ctx_.clock.now_s());
+          new_proposal_ = true;  // tick now: the command's first output without waiting a period
+        }
+        wake_.notify_one();
+        if (v.accepted)
+          spdlog::warn("operator '{}' #{}: {}", m.source(), m.seq(), v.text);
+        else
+          spdlog::error("operator '{}' #{}: {}", m.source(), m.seq(), v.text);
       });
   spdlog::info("safety monitor: approved commands at >= {} Hz", cfg_.node.output_rate_hz);
   thread_ = std::thread([this] { loop(); });

@@ -2,7 +2,8 @@
 //
 // In : /vlrr/odom (state), /vlrr/control/proposed (the controller's motor forces, with
 //      deadline and MANUAL_BY_TOPIC liveliness: a missed deadline or lost liveliness marks
-//      the controller dead), /vlrr/nmpc/path (its prediction), /vlrr/mission/plan (obstacles).
+//      the controller dead), /vlrr/nmpc/path (its prediction), /vlrr/mission/plan (obstacles),
+//      /vlrr/operator/command (hold, resume, land, kill, arm, disarm: obeyed at once).
 // Out: /vlrr/control/approved, the only topic the vehicle obeys: every proposal that
 //      passes the rules, otherwise the built-in controller's fallback, and at least every
 //      output period (100 Hz) even when nothing arrives; /vlrr/safety/status at status_rate_hz

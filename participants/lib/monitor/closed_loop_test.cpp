@@ -262,5 +262,94 @@ TEST(SafetyClosedLoop, GivenVehicleStartingInsideAKeepOutWhenMonitorTicksThenItB
               static_cast<unsigned long long>(loop.monitor.counters().vetoed));
 }
 
+
+
+// ---------------------------------------------------------------------------------------
+// The operator's commands (issue 21), in closed loop with the autopilot flying scene 1 at
+// speed: kill > land > hold > the mission.
+
+// Flies until the vehicle is at speed (> 1 m/s) and returns the loop.
+void fly_to_speed(Loop& loop) {
+  while (loop.speed() < 1.0 && loop.plant.time_s() < 10.0) loop.run_until(loop.plant.time_s() + kDt);
+  ASSERT_GT(loop.speed(), 0.99);
+}
+
+TEST(SafetyClosedLoop, GivenFlightAtSpeedWhenTheOperatorKillsThenMotorsAtMinimumAtOnceAndItFalls) {
+  const control::Mission m = scene1();
+  autopilot::AutopilotController ctl(autopilot::AutopilotParams{}, kVp);
+  Loop loop(m, models::hover_state(Eigen::Vector3d(0, 0, 1)), &ctl);
+  fly_to_speed(loop);
+  const double z0 = loop.p().z();
+  EXPECT_TRUE(loop.monitor.operator_command(4, loop.plant.time_s()).accepted);
+  loop.run_until(loop.plant.time_s() + kDt);  // the very next tick
+  EXPECT_EQ(loop.last.state, MonitorState::kLanded);
+  EXPECT_TRUE(loop.last.reasons & kOperatorKill);
+  EXPECT_FALSE(loop.last.from_proposal);
+  for (int i = 0; i < 4; ++i) EXPECT_DOUBLE_EQ(loop.last.u_N[i], kVp.motor_force_min_N);
+  loop.run_until(loop.plant.time_s() + 0.3);
+  EXPECT_LT(loop.p().z(), z0 - 0.2);  // falling: the operator's call
+  for (int i = 0; i < 4; ++i) EXPECT_DOUBLE_EQ(loop.last.u_N[i], kVp.motor_force_min_N);
+  // Nothing lower overrides a kill; arm is refused until it is on the floor.
+  EXPECT_FALSE(loop.monitor.operator_command(3, loop.plant.time_s()).accepted);  // land
+  EXPECT_FALSE(loop.monitor.operator_command(1, loop.plant.time_s()).accepted);  // hold
+  EXPECT_FALSE(loop.monitor.operator_command(2, loop.plant.time_s()).accepted);  // resume
+}
+
+TEST(SafetyClosedLoop, GivenFlightAtSpeedWhenTheOperatorLandsThenItStopsDescendsAndCutsTheMotorsOnTheFloor) {
+  const control::Mission m = scene1();
+  autopilot::AutopilotController ctl(autopilot::AutopilotParams{}, kVp);
+  Loop loop(m, models::hover_state(Eigen::Vector3d(0, 0, 1)), &ctl);
+  fly_to_speed(loop);
+  EXPECT_TRUE(loop.monitor.operator_command(3, loop.plant.time_s()).accepted);
+  EXPECT_FALSE(loop.monitor.operator_command(1, loop.plant.time_s()).accepted);  // hold < land
+  loop.run_until(loop.plant.time_s() + kDt);
+  EXPECT_EQ(loop.last.state, MonitorState::kLand);
+  EXPECT_TRUE(loop.last.reasons & kOperatorLand);
+  EXPECT_EQ(loop.last.source, "fallback:land");
+  loop.run_until(loop.plant.time_s() + 8.0);
+  EXPECT_EQ(loop.last.state, MonitorState::kLanded);
+  EXPECT_TRUE(loop.plant.on_floor());
+  EXPECT_LT(loop.max_touchdown_speed, SafetyParams{}.max_touchdown_speed_mps + 0.2);
+  for (int i = 0; i < 4; ++i) EXPECT_DOUBLE_EQ(loop.last.u_N[i], kVp.motor_force_min_N);
+  EXPECT_EQ(loop.plant.collisions(), 0);
+  // On the floor: arm makes it ready again (WAITING), and the autopilot can take off.
+  EXPECT_TRUE(loop.monitor.operator_command(5, loop.plant.time_s()).accepted);
+  EXPECT_EQ(loop.monitor.operator_override(), OperatorOverride::kNone);
+  std::printf("[safety] operator land: touchdown at %.2f m/s\n", loop.max_touchdown_speed);
+}
+
+TEST(SafetyClosedLoop, GivenFlightAtSpeedWhenTheOperatorHoldsThenItBrakesAndHoversUntilResumeThenFliesOn) {
+  const control::Mission m = scene1();
+  autopilot::AutopilotController ctl(autopilot::AutopilotParams{}, kVp);
+  Loop loop(m, models::hover_state(Eigen::Vector3d(0, 0, 1)), &ctl);
+  fly_to_speed(loop);
+  EXPECT_FALSE(loop.monitor.operator_command(2, loop.plant.time_s()).accepted);  // resume: not holding
+  EXPECT_FALSE(loop.monitor.operator_command(6, loop.plant.time_s()).accepted);  // disarm: airborne
+  EXPECT_TRUE(loop.monitor.operator_command(1, loop.plant.time_s()).accepted);
+  const auto vetoed0 = loop.monitor.counters().vetoed;
+  loop.run_until(loop.plant.time_s() + 3.0);
+  EXPECT_EQ(loop.last.state, MonitorState::kBrake);
+  EXPECT_TRUE(loop.last.reasons & kOperatorHold);
+  EXPECT_FALSE(loop.last.from_proposal);
+  EXPECT_LT(loop.speed(), 0.1);
+  EXPECT_LT((loop.p() - loop.monitor.hold_point()).norm(), 0.15);
+  EXPECT_GE(loop.monitor.counters().vetoed - vetoed0, 290u);  // every proposal of the 3 s refused
+  const double t_resume = loop.plant.time_s();
+  EXPECT_TRUE(loop.monitor.operator_command(2, t_resume).accepted);
+  double passed_at = -1;
+  while (loop.plant.time_s() < t_resume + 1.0) {
+    loop.run_until(loop.plant.time_s() + kDt);
+    if (loop.last.from_proposal) {
+      passed_at = loop.plant.time_s();
+      break;
+    }
+  }
+  ASSERT_GT(passed_at, 0.0) << "proposals never passed after resume";
+  EXPECT_NEAR(passed_at - t_resume, SafetyParams{}.late_hysteresis_s, 0.03);  // the short hysteresis
+  loop.run_until(loop.plant.time_s() + 30.0);
+  EXPECT_TRUE(ctl.sequencer().complete());  // the mission goes on to every target
+  EXPECT_EQ(loop.plant.collisions(), 0);
+}
+
 }  // namespace
 }  // namespace vlrr::safety

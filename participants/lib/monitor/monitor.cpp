@@ -55,7 +55,55 @@ void SafetyMonitor::reset() {
   safe_since_s_.reset();
   blind_ = false;
   holding_ = false;
+  op_ = OperatorOverride::kNone;
   fallback_.idle();
+}
+
+const char* operator_command_name(OperatorCommand c) {
+  switch (c) {
+    case OperatorCommand::kHold: return "hold";
+    case OperatorCommand::kResume: return "resume";
+    case OperatorCommand::kLand: return "land";
+    case OperatorCommand::kKill: return "kill";
+    case OperatorCommand::kArm: return "arm";
+    case OperatorCommand::kDisarm: return "disarm";
+  }
+  return "unknown";
+}
+
+OperatorVerdict SafetyMonitor::operator_command(std::uint8_t command, double now_s) {
+  update_estimate(now_s);
+  const bool up = have_est_ && airborne(x_est_);
+  const auto verdict = [](bool ok, std::string text) { return OperatorVerdict{ok, std::move(text)}; };
+  switch (static_cast<OperatorCommand>(command)) {
+    case OperatorCommand::kKill:
+      op_ = OperatorOverride::kKill;
+      return verdict(true, "kill: motors cut");
+    case OperatorCommand::kLand:
+      if (op_ == OperatorOverride::kKill) return verdict(false, "land: refused, killed (kill > land)");
+      op_ = OperatorOverride::kLand;
+      return verdict(true, "land: descending");
+    case OperatorCommand::kHold:
+      if (op_ == OperatorOverride::kKill || op_ == OperatorOverride::kLand)
+        return verdict(false, std::string("hold: refused, ") + (op_ == OperatorOverride::kKill ? "killed" : "landing") +
+                                  " (" + (op_ == OperatorOverride::kKill ? "kill" : "land") + " > hold)");
+      op_ = OperatorOverride::kHold;
+      return verdict(true, "hold: braking to a hover");
+    case OperatorCommand::kResume:
+      if (op_ != OperatorOverride::kHold) return verdict(false, "resume: refused, not holding");
+      op_ = OperatorOverride::kNone;
+      return verdict(true, "resume: the mission's proposals pass again");
+    case OperatorCommand::kArm:
+      if (up) return verdict(false, "arm: refused, airborne");
+      if (op_ == OperatorOverride::kHold) return verdict(false, "arm: refused, holding (resume ends a hold)");
+      reset();
+      return verdict(true, "arm: ready for a new flight");
+    case OperatorCommand::kDisarm:
+      if (up) return verdict(false, "disarm: refused, airborne (land, or kill)");
+      op_ = OperatorOverride::kKill;
+      return verdict(true, "disarm: motors at their minimum");
+  }
+  return verdict(false, "unknown operator command " + std::to_string(command));
 }
 
 void SafetyMonitor::update_estimate(double now_s) {
@@ -168,6 +216,24 @@ TickOutput SafetyMonitor::tick(double now_s) {
   models::Input u = off;
   out.source = "off";
 
+  if (op_ == OperatorOverride::kKill) {
+    state_ = MonitorState::kLanded;
+    out.reasons |= kOperatorKill;
+  } else if (op_ == OperatorOverride::kLand) {
+    out.reasons |= kOperatorLand;
+    if (!have_est_) {
+      state_ = MonitorState::kLanded;
+    } else if (state_ != MonitorState::kLand && state_ != MonitorState::kLanded) {
+      if (airborne(x_est_)) {
+        enter(MonitorState::kLand, now_s);
+        blind_ = false;
+        fallback_.land(x_est_);
+      } else {
+        state_ = MonitorState::kLanded;
+      }
+    }
+  }
+
   switch (state_) {
     case MonitorState::kLanded:
       break;
@@ -205,6 +271,15 @@ TickOutput SafetyMonitor::tick(double now_s) {
       }
       if (state_ == MonitorState::kWaiting && !prop) {
         if (airborne(x_est_)) u = fallback_hold(now_s, false, out);
+        if (op_ == OperatorOverride::kHold) out.reasons |= kOperatorHold;
+        break;
+      }
+      if (op_ == OperatorOverride::kHold) {  // the operator's hold: no proposal passes
+        enter(MonitorState::kBrake, now_s);
+        episode_reasons_ |= kOperatorHold;
+        safe_since_s_.reset();
+        out.reasons |= kOperatorHold;
+        u = fallback_hold(now_s, true, out);
         break;
       }
       if (d.approved()) {
@@ -212,7 +287,8 @@ TickOutput SafetyMonitor::tick(double now_s) {
           if (!safe_since_s_) safe_since_s_ = now_s;
           // A veto for a late answer alone (a starved controller, a gap in the odometry)
           // says nothing about the path: the short hysteresis. Any other reason: the long.
-          const bool late_only = (episode_reasons_ & ~kLateReasons) == 0;
+          // An operator's hold ended by resume counts as late: the path was never refused.
+          const bool late_only = (episode_reasons_ & ~(kLateReasons | kOperatorHold)) == 0;
           const double hysteresis = late_only ? p_.late_hysteresis_s : p_.hysteresis_s;
           if (now_s - *safe_since_s_ < hysteresis) {
             out.reasons |= kHysteresis;

@@ -18,6 +18,17 @@
 //   LAND     odometry stale for odom_lost_land_s: descend and land (latched: finished even if
 //            odometry comes back, then closed-loop on it).
 //   LANDED   on the floor, motors at their minimum (latched until reset()).
+// The operator (operator_command(), vlrr_msgs/OperatorCommand) overrides all of this with a
+// fixed priority, kill > land > hold > the mission:
+//   KILL     motors at their minimum at once, at any height (state LANDED, OPERATOR_KILL),
+//            until ARM on the floor. DISARM is a kill that is accepted on the floor only.
+//   LAND     descend and land as LAND does (closed loop, or blind without odometry), then
+//            LANDED with the motors at their minimum (OPERATOR_LAND), until ARM.
+//   HOLD     brake and hover at the safe point where it stops (state BRAKE, OPERATOR_HOLD,
+//            every proposal refused) until RESUME; then proposals pass after the short
+//            late_hysteresis_s, as after a late answer. A lower command never overrides a
+//            higher one (a hold during a landing is refused), and the monitor's own
+//            landing (odometry lost) still comes first.
 // Without odometry: the monitor dead-reckons the last good odometry through the model with
 //   the very commands it sends (it knows them exactly). For the first odom_lost_land_s it
 //   holds the safe point on that estimate (the estimate is good for ~1 s). Then it lands
@@ -43,6 +54,16 @@ namespace vlrr::safety {
 
 enum class MonitorState : std::uint8_t { kWaiting = 0, kPass = 1, kBrake = 2, kLand = 3, kLanded = 4 };
 const char* state_name(MonitorState s);
+
+// vlrr_msgs/OperatorCommand_Constants.
+enum class OperatorCommand : std::uint8_t { kHold = 1, kResume = 2, kLand = 3, kKill = 4, kArm = 5, kDisarm = 6 };
+const char* operator_command_name(OperatorCommand c);
+// What the operator's commands leave in force.
+enum class OperatorOverride : std::uint8_t { kNone = 0, kHold = 1, kLand = 2, kKill = 3 };
+struct OperatorVerdict {
+  bool accepted = false;
+  std::string text;  // "kill: motors cut", "hold: refused, landing (land > hold)", ...
+};
 
 struct Counters {
   std::uint64_t proposals = 0;          // proposals received
@@ -85,6 +106,10 @@ class SafetyMonitor {
   void on_predicted_path(std::vector<control::PathPoint> path) { path_ = std::move(path); }
   // The controller stopped (deadline missed / liveliness lost); cleared by its next proposal.
   void controller_dead(double now_s);
+  // The operator's command (in force from the next tick); refused when a higher one is in
+  // force or the vehicle is airborne for ARM and DISARM. Unknown codes are refused.
+  OperatorVerdict operator_command(std::uint8_t command, double now_s);
+  OperatorOverride operator_override() const { return op_; }
 
   TickOutput tick(double now_s);
   MonitorStatus status() const { return status_; }
@@ -130,6 +155,7 @@ class SafetyMonitor {
   double blind_start_s_ = 0.0;
   double blind_start_height_m_ = 0.0;
   double blind_t_prev_ = 0.0;
+  OperatorOverride op_ = OperatorOverride::kNone;
   bool holding_ = false;  // the fallback pilot is in hold for the current episode
   std::uint32_t episode_reasons_ = 0;  // every reason vetoed in the current BRAKE episode
 };

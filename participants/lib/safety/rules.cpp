@@ -19,7 +19,8 @@ std::string reason_text(std::uint32_t r) {
       {kOdomStale, "ODOM_STALE"},       {kOdomNonFinite, "ODOM_NONFINITE"}, {kProposalStale, "PROPOSAL_STALE"},
       {kProposalNonFinite, "PROPOSAL_NONFINITE"}, {kForceLimit, "FORCE_LIMIT"}, {kKeepOut, "KEEP_OUT"},
       {kGeofence, "GEOFENCE"},           {kPathKeepOut, "PATH_KEEP_OUT"},   {kControllerDead, "CONTROLLER_DEAD"},
-      {kHysteresis, "HYSTERESIS"}};
+      {kHysteresis, "HYSTERESIS"},      {kOperatorHold, "OPERATOR_HOLD"},   {kOperatorLand, "OPERATOR_LAND"},
+      {kOperatorKill, "OPERATOR_KILL"}};
   std::string s;
   for (const auto& [bit, name] : names)
     if (r & bit) s += (s.empty() ? "" : "|") + std::string(name);

@@ -47,6 +47,9 @@ enum Reason : std::uint32_t {
   kPathKeepOut = 128,
   kControllerDead = 256,
   kHysteresis = 512,
+  kOperatorHold = 1024,
+  kOperatorLand = 2048,
+  kOperatorKill = 4096,
 };
 // The reasons that say an input came late, not that a path is unsafe.
 constexpr std::uint32_t kLateReasons = kOdomStale | kProposalStale | kControllerDead;
