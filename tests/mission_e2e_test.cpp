@@ -235,6 +235,39 @@ TEST(MissionEndToEnd, GivenFlightWhenInterruptedThenEverythingStops) {
   fs::remove_all(out);
 }
 
+// GIVEN a mission in flight WHEN the operator presses Ctrl-C once THEN the launcher sends the
+// operator's land, waits until the monitor reports the vehicle on the floor, and only then
+// stops everything; a second Ctrl-C while it lands sends kill (issue 21).
+TEST(MissionEndToEnd, GivenFlightWhenCtrlCThenItLandsBeforeStoppingAndASecondCtrlCKills) {
+  for (const bool twice : {false, true}) {
+    SCOPED_TRACE(twice ? "Ctrl-C twice" : "Ctrl-C once");
+    const std::string out = out_dir(twice ? "ctrlc2" : "ctrlc1");
+    Process p(mission_args(out, "nmpc"));
+    ASSERT_TRUE(testing::eventually([&] { return p.err().find("flying with nmpc") != std::string::npos; }, 60.0))
+        << p.err();
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    p.signal(SIGINT);
+    if (twice) {
+      ASSERT_TRUE(testing::eventually([&] { return p.err().find("Ctrl-C: landing") != std::string::npos; }, 10.0))
+          << p.err();
+      p.signal(SIGINT);
+    }
+    ASSERT_TRUE(p.wait(40.0)) << "launcher did not stop after SIGINT";
+    EXPECT_NE(p.exit_code(), 0);
+    const std::string err = p.err();
+    EXPECT_NE(err.find("Ctrl-C: landing"), std::string::npos) << err;
+    EXPECT_NE(err.find(twice ? "motors killed" : "landed after"), std::string::npos) << err;
+    std::ifstream mon(out + "/logs/safety_monitor.log");
+    const std::string log((std::istreambuf_iterator<char>(mon)), std::istreambuf_iterator<char>());
+    EXPECT_NE(log.find("land: descending"), std::string::npos) << log;
+    if (twice) {
+      EXPECT_NE(log.find("kill: motors cut"), std::string::npos) << log;
+    }
+    EXPECT_TRUE(testing::eventually([&] { return processes_mentioning(out) == 0; }, 5.0));
+    fs::remove_all(out);
+  }
+}
+
 // The pid of the participant whose config is <out>/config/<name>.yaml, or -1.
 pid_t participant_pid(const std::string& out, const std::string& name) {
   DIR* d = opendir("/proc");

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <thread>
 
+#include <fastdds/dds/publisher/DataWriter.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
@@ -30,6 +31,7 @@
 #include "participants/lib/perception/render.hpp"
 #include "participants/lib/safety/params.hpp"
 #include "vlrr_msgs/msg/MissionRequestPubSubTypes.h"
+#include "vlrr_msgs/msg/OperatorCommandPubSubTypes.h"
 
 #ifndef VLRR_SOURCE_DIR
 #define VLRR_SOURCE_DIR "."
@@ -202,6 +204,39 @@ struct Flight {
     }
   }
 
+  // Ctrl-C in flight: the operator's land, until the monitor reports the vehicle landed; a
+  // second Ctrl-C sends kill. What the flight's error then says.
+  std::string land_on_interrupt(dds::Writer<vlrr_msgs::msg::dds_::OperatorCommand_>& op_w) {
+    auto send = [&](std::uint8_t code, std::uint32_t seq) {
+      vlrr_msgs::msg::dds_::OperatorCommand_ c;
+      c.stamp(convert::to_time(SystemClock().now_ns()));
+      c.command(code);
+      c.source("vlrr mission run (Ctrl-C)");
+      c.seq(seq);
+      op_w.write(c);
+    };
+    send(vlrr_msgs::msg::OperatorCommand_Constants::LAND, 1);
+    progress("Ctrl-C: landing (Ctrl-C again kills the motors, a third exits at once)");
+    const double t0 = monotonic_s();
+    for (;;) {
+      if (shutdown.signals() >= 2) {
+        send(vlrr_msgs::msg::OperatorCommand_Constants::KILL, 2);
+        op_w.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 0));
+        progress("Ctrl-C again: motors killed");
+        return "interrupted during the flight: motors killed";
+      }
+      {
+        std::lock_guard<std::mutex> l(bus.m);
+        if (bus.have_safety && bus.safety.state() == vlrr_msgs::msg::SafetyStatus_Constants::STATE_LANDED) break;
+      }
+      if (const std::string dead = children.dead(); !dead.empty()) return "interrupted during the flight; then " + dead;
+      if (monotonic_s() - t0 > 30.0) return "interrupted during the flight: the landing was not confirmed in 30 s";
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    progress("landed after " + fixed(monotonic_s() - t0, 1) + " s");
+    return "interrupted during the flight: landed";
+  }
+
   // 5. What the bus heard, into the result (times from the plan).
   void collect(double t_submit, double t_plan) {
     std::lock_guard<std::mutex> l(bus.m);
@@ -323,7 +358,9 @@ MissionResult run_mission(const MissionOptions& opt, Shutdown& shutdown) {
   dds::Participant part("operator", q);
   const std::string request_id = scene.name + "-" + std::to_string(SystemClock().now_ns());
   auto& req_w = part.writer<vlrr_msgs::msg::dds_::MissionRequest_PubSubType>(topics::mission_request());
+  auto& op_w = part.writer<vlrr_msgs::msg::dds_::OperatorCommand_PubSubType>(topics::operator_command());
   launch::attach(part, bus, request_id);
+  shutdown.exit_at_signal(3);  // in flight, the first Ctrl-C lands and the second kills
 
   if (std::string e = flight.wait_until_up(req_w, command); !e.empty()) return flight.finish(e);
   // 2. Submit the request.
@@ -336,6 +373,7 @@ MissionResult run_mission(const MissionOptions& opt, Shutdown& shutdown) {
   flight.progress("plan after " + fixed(r.perception_s, 3) + " s: " + std::to_string(r.plan_targets.size()) +
                   " targets, " + std::to_string(r.plan_obstacles.size()) + " obstacles; flying with " + opt.controller);
   std::string error = flight.fly(t_plan);
+  if (shutdown.requested() && !error.empty() && error.rfind("interrupted", 0) == 0) error = flight.land_on_interrupt(op_w);
   // Hover a moment after the last target (part of the plots, not of flight_s).
   if (error.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(500));
   flight.stop_children();

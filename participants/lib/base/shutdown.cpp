@@ -18,6 +18,7 @@ namespace {
 int g_pipe[2] = {-1, -1};
 std::atomic<int> g_signals{0};      // signals seen since the current Shutdown was made
 std::atomic<bool> g_active{false};  // a Shutdown exists
+std::atomic<int> g_exit_at{2};      // the signal (counted from 1) that ends the process at once
 static_assert(std::atomic<int>::is_always_lock_free && std::atomic<bool>::is_always_lock_free,
               "the signal handler needs lock-free atomics");
 
@@ -36,8 +37,10 @@ void write_all(int fd, const char* text) {
 
 extern "C" void on_shutdown_signal(int sig) {
   const int saved_errno = errno;
-  if (g_signals.fetch_add(1) >= 1) {
-    write_all(2, "vlrr: second signal during shutdown, exiting now\n");
+  const int n = g_signals.fetch_add(1) + 1;
+  if (n >= g_exit_at.load()) {
+    write_all(2, n == 2 ? "vlrr: second signal during shutdown, exiting now\n"
+                        : "vlrr: third signal during shutdown, exiting now\n");
     _exit(128 + sig);
   }
   const char byte = static_cast<char>(sig);
@@ -76,6 +79,7 @@ Shutdown::Shutdown() {
   for (char c; read(g_pipe[0], &c, 1) > 0;) {
   }
   g_signals.store(0);
+  g_exit_at.store(2);
   // Unblock the two signals in this thread (a parent may have handed down a blocked mask).
   sigset_t set;
   sigemptyset(&set);
@@ -111,6 +115,10 @@ void Shutdown::stop() {
   }
   cv_.notify_all();
 }
+
+int Shutdown::signals() const { return g_signals.load(); }
+
+void Shutdown::exit_at_signal(int n) { g_exit_at.store(n < 1 ? 1 : n); }
 
 bool Shutdown::wait_for(double timeout_s) {
   std::unique_lock<std::mutex> lock(mutex_);

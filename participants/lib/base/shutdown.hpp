@@ -11,7 +11,8 @@
 // - SIGPIPE is ignored: a write to a closed socket or pipe fails with EPIPE instead of
 //   killing the process (a program that writes to stdout checks the stream and stops).
 // - A second SIGINT/SIGTERM after the first asked for a clean stop ends the process at
-//   once (_exit with 128 + signal): the user's "really stop now" when a clean stop hangs.
+//   once (_exit with 128 + signal): the user's "really stop now" when a clean stop hangs
+//   (exit_at_signal(3) moves that to the third, for a program that uses the second).
 //   The launcher starts its children in their own process group, so one Ctrl-C on a
 //   terminal reaches the launcher only, and the children get exactly one SIGTERM from it.
 // Only one Shutdown may exist at a time (the handler and the pipe are process-wide).
@@ -36,6 +37,11 @@ class Shutdown {
   int signal() const { return signal_.load(); }
   // Asks for shutdown from inside the process.
   void stop();
+  // SIGINT/SIGTERM received since this Shutdown was made.
+  int signals() const;
+  // The n-th signal ends the process at once (default 2). A program that uses the second
+  // signal itself (vlrr mission run: the first lands, the second kills) sets 3.
+  void exit_at_signal(int n);
   // Blocks until shutdown is requested or timeout_s passes; true if requested.
   bool wait_for(double timeout_s);
   void wait();

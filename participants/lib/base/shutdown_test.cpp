@@ -81,6 +81,26 @@ TEST(ShutdownDeathTest, GivenSecondSignalDuringShutdownThenExitsAtOnceWith128Plu
       testing::ExitedWithCode(128 + SIGINT), "second signal");
 }
 
+// exit_at_signal(3) (vlrr mission run: the first Ctrl-C lands, the second kills): the second
+// signal is counted, not fatal; the third ends the process.
+TEST(ShutdownDeathTest, GivenExitAtThirdSignalThenTheSecondIsCountedAndTheThirdExits) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_EXIT(
+      {
+        Shutdown sd;
+        sd.exit_at_signal(3);
+        kill(getpid(), SIGINT);
+        if (!sd.wait_for(2.0)) _exit(3);
+        kill(getpid(), SIGINT);
+        for (int i = 0; i < 200 && sd.signals() < 2; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        if (sd.signals() != 2) _exit(5);
+        kill(getpid(), SIGINT);  // the third ends the process
+        std::this_thread::sleep_for(std::chrono::seconds(5));
+        _exit(4);
+      },
+      testing::ExitedWithCode(128 + SIGINT), "third signal");
+}
+
 TEST(Shutdown, GivenStopFromAnotherThreadThenWaitReturns) {
   Shutdown sd;
   std::thread t([&] { sd.stop(); });
