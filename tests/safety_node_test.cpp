@@ -23,6 +23,7 @@
 #include "tests/support/dds_options.hpp"
 #include "vlrr_msgs/msg/MissionPlanPubSubTypes.h"
 #include "vlrr_msgs/msg/MotorCommandPubSubTypes.h"
+#include "vlrr_msgs/msg/OperatorCommandPubSubTypes.h"
 #include "vlrr_msgs/msg/SafetyStatusPubSubTypes.h"
 
 namespace vlrr {
@@ -214,6 +215,41 @@ TEST(SafetyNode, GivenOperatorCommandsThenHoldRefusesResumePassesAndKillCutsTheM
   mon.signal(SIGTERM);
   EXPECT_TRUE(mon.wait(5.0));
   EXPECT_NE(mon.err().find("hold: refused, killed (kill > hold)"), std::string::npos) << mon.err();
+}
+
+// GIVEN the dead-man on (0.3 s) and the operator's heartbeat heard WHEN it stops THEN the
+// monitor holds (OPERATOR_HOLD, the fallback in charge) and then lands.
+TEST(SafetyNode, GivenDeadManOnWhenTheHeartbeatStopsThenHoldThenLand) {
+  const std::string cfg = "/tmp/vlrr_test_" + std::to_string(getpid()) + "_deadman.yaml";
+  { std::ofstream(cfg) << "safety:\n  deadman_timeout_s: 0.3\n  deadman_land_after_s: 1.0\n"; }
+  Process mon({"vlrr-safety-monitor", "--qos", testing::local_qos(), "--domain", std::to_string(testing::test_domain()),
+               "--config", cfg});
+  Rig rig;
+  auto& hb = rig.part.writer<vlrr_msgs::msg::dds_::OperatorCommand_PubSubType>(topics::operator_heartbeat());
+  std::atomic<bool> beating{true};
+  std::thread beater([&] {
+    while (beating) {
+      vlrr_msgs::msg::dds_::OperatorCommand_ c;
+      c.command(vlrr_msgs::msg::OperatorCommand_Constants::HEARTBEAT);
+      hb.write(c);
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  });
+  ASSERT_TRUE(testing::eventually([&] { return rig.last_source() == "test"; }, 20.0)) << mon.err();
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  EXPECT_EQ(rig.last_source(), "test");  // heartbeats keep it flying the proposals
+  beating = false;
+  beater.join();
+  ASSERT_TRUE(testing::eventually([&] { return (rig.last_status().reasons() & C::REASON_OPERATOR_HOLD) != 0; }, 5.0))
+      << rig.last_status().reason_text();
+  EXPECT_EQ(rig.last_source().rfind("fallback", 0), 0u) << rig.last_source();
+  EXPECT_TRUE(testing::eventually([&] { return (rig.last_status().reasons() & C::REASON_OPERATOR_LAND) != 0; }, 5.0))
+      << rig.last_status().reason_text();
+  mon.signal(SIGTERM);
+  EXPECT_TRUE(mon.wait(5.0));
+  EXPECT_NE(mon.err().find("dead-man on"), std::string::npos) << mon.err();
+  EXPECT_NE(mon.err().find("operator override: none -> hold"), std::string::npos) << mon.err();
+  std::remove(cfg.c_str());
 }
 
 // GIVEN a config with an unknown key THEN the monitor refuses to start: exit code 2 and

@@ -92,6 +92,7 @@ void start_participants(const MissionOptions& opt, const Scene& scene, const std
   mocap.port = launch::free_udp_port();
   std::map<std::string, YAML::Node> cfg =
       launch::participant_configs(scene, opt.scene_path, opt.controller, opt.preset, opt.seed, mocap);
+  if (opt.deadman_s > 0) cfg["safety_monitor"]["safety"]["deadman_timeout_s"] = opt.deadman_s;
   auto order = launch::participant_order(opt.controller);
   if (opt.viz) {
     order.emplace_back("viz", "vlrr-viz");
@@ -112,6 +113,20 @@ struct Flight {
   launch::ChildSet& children;
   launch::Bus& bus;
   MissionResult& r;
+  dds::Writer<vlrr_msgs::msg::dds_::OperatorCommand_>* heartbeat = nullptr;
+  double next_beat_s = 0.0;
+
+  // The operator's heartbeat at its 5 Hz, from every wait loop (the monitor's dead-man).
+  void beat() {
+    const double now = monotonic_s();
+    if (!heartbeat || now < next_beat_s) return;
+    next_beat_s = now + 0.2;
+    vlrr_msgs::msg::dds_::OperatorCommand_ c;
+    c.stamp(convert::to_time(SystemClock().now_ns()));
+    c.command(vlrr_msgs::msg::OperatorCommand_Constants::HEARTBEAT);
+    c.source("vlrr mission run");
+    heartbeat->write(c);
+  }
 
   void progress(const std::string& line) const {
     if (opt.progress) std::fprintf(stderr, "%s\n", line.c_str());
@@ -146,6 +161,7 @@ struct Flight {
       if (waiting.empty()) break;
       if (monotonic_s() - t_start > opt.startup_timeout_s)
         return "participants not up after " + fixed(opt.startup_timeout_s, 0) + " s: waiting for" + waiting;
+      beat();
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     progress("all participants up in " + fixed(monotonic_s() - t_start, 2) + " s; submitting: \"" + command + "\"");
@@ -164,6 +180,7 @@ struct Flight {
       }
       if (monotonic_s() - t_submit > opt.plan_timeout_s)
         return "no plan from perception after " + fixed(opt.plan_timeout_s, 0) + " s";
+      beat();
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     std::lock_guard<std::mutex> l(bus.m);
@@ -200,6 +217,7 @@ struct Flight {
       }
       if (complete) return "";
       if (now - t_plan > opt.timeout_s) return "timeout: not every target reached after " + fixed(opt.timeout_s, 0) + " s";
+      beat();
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
   }
@@ -231,6 +249,7 @@ struct Flight {
       }
       if (const std::string dead = children.dead(); !dead.empty()) return "interrupted during the flight; then " + dead;
       if (monotonic_s() - t0 > 30.0) return "interrupted during the flight: the landing was not confirmed in 30 s";
+      beat();
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     progress("landed after " + fixed(monotonic_s() - t0, 1) + " s");
@@ -359,6 +378,7 @@ MissionResult run_mission(const MissionOptions& opt, Shutdown& shutdown) {
   const std::string request_id = scene.name + "-" + std::to_string(SystemClock().now_ns());
   auto& req_w = part.writer<vlrr_msgs::msg::dds_::MissionRequest_PubSubType>(topics::mission_request());
   auto& op_w = part.writer<vlrr_msgs::msg::dds_::OperatorCommand_PubSubType>(topics::operator_command());
+  flight.heartbeat = &part.writer<vlrr_msgs::msg::dds_::OperatorCommand_PubSubType>(topics::operator_heartbeat());
   launch::attach(part, bus, request_id);
   shutdown.exit_at_signal(3);  // in flight, the first Ctrl-C lands and the second kills
 

@@ -47,6 +47,7 @@ struct MissionOptions {
   bool progress = true;            // progress lines on stderr
   bool plots = true;
   bool viz = false;                // also start vlrr-viz (TF, trail, photo for rviz2)
+  double deadman_s = 0.0;          // [s] > 0: the monitor's dead-man on this heartbeat timeout
   std::string bin_dir;             // participants' executables; empty: this executable's dir
   std::string extra_config_dir;    // optional: <participant>.yaml here is merged into its config
 };

@@ -33,6 +33,10 @@ void add_mission_commands(CLI::App& app, Context& ctx) {
   run->add_flag("--json", *json, "print the result as one JSON object on stdout");
   run->add_flag("--no-plots", [opt](std::int64_t) { opt->plots = false; }, "skip the PNG plots");
   run->add_flag("--viz", opt->viz, "also start vlrr-viz: /tf, the flown trail and the photo for rviz2 (rviz/vlrr.rviz)");
+  run->add_option("--deadman", opt->deadman_s,
+                  "the monitor's dead-man: this launcher's heartbeat (5 Hz) missing this many seconds holds, "
+                  "5 s more lands (0: off)")
+      ->check(CLI::NonNegativeNumber);
   run->add_flag("--quiet", [opt](std::int64_t) { opt->progress = false; }, "no progress lines on stderr");
   run->callback([&ctx, opt, json] {
     guarded(ctx, "vlrr mission run", [&] {

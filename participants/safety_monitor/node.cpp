@@ -101,6 +101,14 @@ SafetyMonitorNode::SafetyMonitorNode(const NodeContext& ctx, const SafetyNodeCon
         else
           spdlog::error("operator '{}' #{}: {}", m.source(), m.seq(), v.text);
       });
+  ctx_.participant.reader<vlrr_msgs::msg::dds_::OperatorCommand_PubSubType>(
+      topics::operator_heartbeat(), [this](const vlrr_msgs::msg::dds_::OperatorCommand_&, const dds::SampleMeta&) {
+        std::lock_guard<std::mutex> l(mutex_);
+        monitor_.on_operator_heartbeat(ctx_.clock.now_s());  // its arrival: the link, not the sender's clock
+      });
+  if (cfg_.safety.deadman_timeout_s > 0)
+    spdlog::info("dead-man on: the operator's heartbeat missing {} s holds, {} s more lands",
+                 cfg_.safety.deadman_timeout_s, cfg_.safety.deadman_land_after_s);
   spdlog::info("safety monitor: approved commands at >= {} Hz", cfg_.node.output_rate_hz);
   thread_ = std::thread([this] { loop(); });
 }
@@ -136,6 +144,7 @@ void SafetyMonitorNode::loop() {
   double next_status = 0.0;
   uint64_t seq = 0;
   MonitorState last_state = MonitorState::kWaiting;
+  OperatorOverride last_op = OperatorOverride::kNone;
   uint32_t last_reasons = 0;
   auto last_out = clock::now();
   std::unique_lock<std::mutex> lock(mutex_);
@@ -147,6 +156,7 @@ void SafetyMonitorNode::loop() {
     const int64_t now_ns = ctx_.clock.now_ns();
     const TickOutput out = monitor_.tick(seconds(now_ns));
     const MonitorStatus st = monitor_.status();
+    const OperatorOverride op = monitor_.operator_override();
     // Approved: the controller's own name (traceable in bags); fallback: "fallback:<mode>".
     const std::string source = out.from_proposal ? proposal_source_ : out.source;
     last_out = clock::now();
@@ -160,6 +170,11 @@ void SafetyMonitorNode::loop() {
     if (t >= next_status || st.state != last_state || (st.reasons != 0 && last_reasons == 0)) {
       publish_status(st, now_ns);
       next_status = t + status_period;
+    }
+    if (op != last_op) {
+      static const char* const names[] = {"none", "hold", "land", "kill"};
+      spdlog::warn("operator override: {} -> {}", names[static_cast<int>(last_op)], names[static_cast<int>(op)]);
+      last_op = op;
     }
     last_state = st.state;
     last_reasons = st.reasons;

@@ -3,9 +3,13 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <stdexcept>
 #include <thread>
@@ -122,6 +126,18 @@ int stop_children(const std::vector<ChildProcess*>& children, double grace_s) {
     }
   }
   return killed;
+}
+
+void lower_thread_priority(int by) {
+#ifdef __linux__
+  if (by <= 0) return;
+  const auto tid = static_cast<id_t>(::syscall(SYS_gettid));
+  errno = 0;
+  const int now = ::getpriority(PRIO_PROCESS, tid);
+  if (errno == 0) (void)::setpriority(PRIO_PROCESS, tid, std::min(19, now + by));
+#else
+  (void)by;
+#endif
 }
 
 }  // namespace vlrr

@@ -55,4 +55,9 @@ bool eventually(const std::function<bool()>& pred, double timeout_s);
 // Directory of the running executable (/proc/self/exe), e.g. build/bin.
 std::string executable_dir();
 
+// Raises the calling thread's nice value by `by` (at most 19): a background worker (the
+// planner, the NMPC's start-up probe) yields the cores to the real-time loops. No-op for
+// by <= 0 or off Linux.
+void lower_thread_priority(int by);
+
 }  // namespace vlrr

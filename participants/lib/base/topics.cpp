@@ -27,6 +27,12 @@ const TopicSpec& operator_command() {
   return t;
 }
 
+const TopicSpec& operator_heartbeat() {
+  static const TopicSpec t{"/vlrr/operator/heartbeat", "vlrr_msgs/msg/OperatorCommand", "best_effort", 5, kOperator,
+                           {kSafety}};
+  return t;
+}
+
 const TopicSpec& mission_plan() {
   static const TopicSpec t{"/vlrr/mission/plan", "vlrr_msgs/msg/MissionPlan", "reliable_transient_local", 0,
                            kPerception, {kNmpc, kSafety, kOperator}};
@@ -107,7 +113,7 @@ TopicSpec probe(const std::string& ros_type) {
 }
 
 std::vector<TopicSpec> all(const std::string& mocap_body) {
-  return {mission_request(), operator_command(), mission_plan(), markers(), odom(),
+  return {mission_request(), operator_command(), operator_heartbeat(), mission_plan(), markers(), odom(),
           mocap_pose(mocap_body), control_proposed(), control_approved(), nmpc_path(),
           nmpc_status(), safety_status(), sim_truth(), tf(), tf_static(), viz_trail(), viz_photo()};
 }

@@ -22,6 +22,7 @@ struct TopicSpec {
 // The table of ARCHITECTURE.md.
 const TopicSpec& mission_request();   // /vlrr/mission/request  vlrr_msgs/msg/MissionRequest
 const TopicSpec& operator_command();  // /vlrr/operator/command vlrr_msgs/msg/OperatorCommand (hold, land, kill, ...)
+const TopicSpec& operator_heartbeat();  // /vlrr/operator/heartbeat (the same type, HEARTBEAT, 5 Hz: dead-man)
 const TopicSpec& mission_plan();      // /vlrr/mission/plan     vlrr_msgs/msg/MissionPlan
 const TopicSpec& markers();           // /vlrr/markers          visualization_msgs/msg/MarkerArray
 const TopicSpec& odom();              // /vlrr/odom             nav_msgs/msg/Odometry

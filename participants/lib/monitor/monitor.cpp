@@ -56,6 +56,7 @@ void SafetyMonitor::reset() {
   blind_ = false;
   holding_ = false;
   op_ = OperatorOverride::kNone;
+  heartbeat_s_.reset();
   fallback_.idle();
 }
 
@@ -216,6 +217,13 @@ TickOutput SafetyMonitor::tick(double now_s) {
   models::Input u = off;
   out.source = "off";
 
+  if (p_.deadman_timeout_s > 0 && heartbeat_s_) {  // the operator is gone: hold, then land
+    const double missing = now_s - *heartbeat_s_;
+    if (missing > p_.deadman_timeout_s + p_.deadman_land_after_s && op_ != OperatorOverride::kKill)
+      op_ = OperatorOverride::kLand;
+    else if (missing > p_.deadman_timeout_s && op_ == OperatorOverride::kNone)
+      op_ = OperatorOverride::kHold;
+  }
   if (op_ == OperatorOverride::kKill) {
     state_ = MonitorState::kLanded;
     out.reasons |= kOperatorKill;

@@ -29,6 +29,8 @@
 //            late_hysteresis_s, as after a late answer. A lower command never overrides a
 //            higher one (a hold during a landing is refused), and the monitor's own
 //            landing (odometry lost) still comes first.
+//   Dead-man (off unless deadman_timeout_s > 0): once a heartbeat was heard, missing it
+//   deadman_timeout_s holds, and deadman_land_after_s longer lands, as those commands.
 // Without odometry: the monitor dead-reckons the last good odometry through the model with
 //   the very commands it sends (it knows them exactly). For the first odom_lost_land_s it
 //   holds the safe point on that estimate (the estimate is good for ~1 s). Then it lands
@@ -110,6 +112,8 @@ class SafetyMonitor {
   // force or the vehicle is airborne for ARM and DISARM. Unknown codes are refused.
   OperatorVerdict operator_command(std::uint8_t command, double now_s);
   OperatorOverride operator_override() const { return op_; }
+  // The operator's heartbeat (dead-man, SafetyParams::deadman_timeout_s), at its arrival.
+  void on_operator_heartbeat(double now_s) { heartbeat_s_ = now_s; }
 
   TickOutput tick(double now_s);
   MonitorStatus status() const { return status_; }
@@ -156,6 +160,7 @@ class SafetyMonitor {
   double blind_start_height_m_ = 0.0;
   double blind_t_prev_ = 0.0;
   OperatorOverride op_ = OperatorOverride::kNone;
+  std::optional<double> heartbeat_s_;  // the operator's last heartbeat (dead-man)
   bool holding_ = false;  // the fallback pilot is in hold for the current episode
   std::uint32_t episode_reasons_ = 0;  // every reason vetoed in the current BRAKE episode
 };

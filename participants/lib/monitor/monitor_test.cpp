@@ -203,6 +203,65 @@ TEST(Monitor, GivenOdometryLostWhenTickedThenBrakeThenLandAfterTheLongTimeout) {
   EXPECT_EQ(at_1_1, MonitorState::kLand);
 }
 
+// The dead-man (issue 21, off by default): once the operator's heartbeat was heard, missing
+// it deadman_timeout_s holds (proposals refused) and deadman_land_after_s more lands.
+TEST(Monitor, GivenDeadManOnWhenTheOperatorsHeartbeatStopsThenHoldThenLand) {
+  for (const double timeout : {0.0, 0.5}) {
+    SCOPED_TRACE(timeout > 0 ? "dead-man on" : "dead-man off");
+    SafetyParams p;
+    p.deadman_timeout_s = timeout;
+    p.deadman_land_after_s = 1.0;
+    SafetyMonitor m(p, kVp);
+    std::uint64_t seq = 0;
+    double t = 0.0;
+    TickOutput out;
+    auto step = [&](bool beat) {
+      t += 0.01;
+      if (beat) m.on_operator_heartbeat(t);
+      m.on_odometry(odom_at(t, {0, 0, 1}));
+      m.on_proposal(cmd_at(t, ++seq));
+      out = m.tick(t);
+    };
+    while (t < 1.0) step(true);
+    EXPECT_TRUE(out.from_proposal);
+    while (t < 1.0 + 0.45) step(false);  // within the timeout
+    EXPECT_TRUE(out.from_proposal);
+    while (t < 1.0 + 0.6) step(false);
+    if (timeout == 0.0) {
+      EXPECT_TRUE(out.from_proposal);
+      EXPECT_EQ(m.operator_override(), OperatorOverride::kNone);
+      continue;
+    }
+    EXPECT_FALSE(out.from_proposal);
+    EXPECT_TRUE(out.reasons & kOperatorHold);
+    EXPECT_EQ(m.operator_override(), OperatorOverride::kHold);
+    while (t < 1.0 + 1.45) step(false);
+    EXPECT_EQ(m.operator_override(), OperatorOverride::kHold);
+    while (t < 1.0 + 1.6) step(false);
+    EXPECT_EQ(m.operator_override(), OperatorOverride::kLand);
+    EXPECT_EQ(out.state, MonitorState::kLand);
+    EXPECT_TRUE(out.reasons & kOperatorLand);
+    // A heartbeat back does not undo the landing (only arm on the floor does).
+    step(true);
+    EXPECT_EQ(m.operator_override(), OperatorOverride::kLand);
+  }
+}
+
+TEST(Monitor, GivenDeadManOnButNoHeartbeatEverThenItStaysOut) {
+  SafetyParams p;
+  p.deadman_timeout_s = 0.2;
+  SafetyMonitor m(p, kVp);
+  std::uint64_t seq = 0;
+  TickOutput out;
+  for (double t = 0.01; t < 2.0; t += 0.01) {
+    m.on_odometry(odom_at(t, {0, 0, 1}));
+    m.on_proposal(cmd_at(t, ++seq));
+    out = m.tick(t);
+  }
+  EXPECT_TRUE(out.from_proposal);
+  EXPECT_EQ(m.operator_override(), OperatorOverride::kNone);
+}
+
 TEST(Monitor, GivenOutOfOrderOdometryWhenReceivedThenTheNewestIsKept) {
   SafetyMonitor m(SafetyParams{}, kVp);
   m.on_odometry(odom_at(1.0, {0, 0, 1}));

@@ -14,6 +14,7 @@
 #include <cerrno>
 #endif
 
+#include "participants/lib/base/process.hpp"
 #include "participants/lib/safety/plan_certifier.hpp"
 
 namespace vlrr::nmpc {
@@ -27,17 +28,6 @@ constexpr double kRetryNoSolutionS = 1.0;
 constexpr double kRelaxedPassToleranceM = 0.10;
 
 // The calling thread's nice value raised by `by` (Linux: per thread); best effort.
-static void lower_thread_priority(int by) {
-#ifdef __linux__
-  if (by <= 0) return;
-  const auto tid = static_cast<id_t>(::syscall(SYS_gettid));
-  errno = 0;
-  const int now = ::getpriority(PRIO_PROCESS, tid);
-  if (errno == 0) (void)::setpriority(PRIO_PROCESS, tid, std::min(19, now + by));
-#else
-  (void)by;
-#endif
-}
 
 // The plan; when the solver finds none, once more with the targets' tolerance widened to
 // relaxed_pass_tolerance_m (a tight tolerance makes some missions unsolvable in time).

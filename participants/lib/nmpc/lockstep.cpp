@@ -6,7 +6,9 @@
 #include <ctime>
 #include <limits>
 #include <sstream>
+#include <thread>
 
+#include "participants/lib/base/process.hpp"
 #include "participants/lib/nmpc/controller.hpp"
 
 namespace vlrr::nmpc {
@@ -123,8 +125,8 @@ nlohmann::json bench_nmpc_flight(const NmpcParams& params, const Scene& scene, c
 }
 
 SolveFit probe_solve_fit(const NmpcParams& params, const models::VehicleParams& vehicle, double rate_hz) {
-  // A solve may take this share of the period; the rest is odometry, publishing and the
-  // monitor's latency budget.
+  // Above this share of the period a solve leaves too little for odometry, publishing and
+  // the monitor's latency budget: a warning. Above the whole period: refused.
   constexpr double kSolveBudgetFraction = 0.8;
   SolveFit f;
   f.cap_ms = 1e3 * params.solver.max_cpu_time_s;
@@ -149,7 +151,14 @@ SolveFit probe_solve_fit(const NmpcParams& params, const models::VehicleParams& 
   opt.timeout_s = 0.8;
   opt.record_trajectory = false;
   opt.plant.thrust_noise_enabled = false;
-  const LockstepResult r = fly_lockstep(ctl, m, x0, vehicle, opt);
+  // On a thread of its own at nice +10: at a node's start the other participants' loops
+  // (the simulator's, the monitor's) keep the cores; the estimate counts CPU time only.
+  LockstepResult r;
+  std::thread probe([&] {
+    lower_thread_priority(10);
+    r = fly_lockstep(ctl, m, x0, vehicle, opt);
+  });
+  probe.join();
   constexpr std::size_t kCold = 3;  // the first solves start cold
   std::vector<double> its, per_it, cpu;
   for (std::size_t i = kCold; i < r.iterations.size() && i < r.update_cpu_ms.size(); ++i) {
@@ -166,12 +175,12 @@ SolveFit probe_solve_fit(const NmpcParams& params, const models::VehicleParams& 
   f.estimate_p90_ms = percentile(est, 0.9);
   f.median_ms = percentile(cpu, 0.5);
   const double budget_ms = kSolveBudgetFraction * f.period_ms;
-  if (f.solves == 0 || f.estimate_p90_ms > budget_ms) {
+  if (f.solves == 0 || f.estimate_p90_ms > f.period_ms) {
     std::snprintf(buf, sizeof buf,
                   "N %d: a solve needs about %.1f ms of CPU on an idle core (90th percentile of %d probe solves: "
-                  "%.0f iterations x %.2f ms), more than %.1f ms of the %.1f ms control period; shorten the "
-                  "horizon (ocp.N) or use a preset",
-                  p.ocp.N, f.estimate_p90_ms, f.solves, f.iterations_p90, f.iteration_ms, budget_ms, f.period_ms);
+                  "%.0f iterations x %.2f ms), more than the %.1f ms control period; shorten the horizon (ocp.N) "
+                  "or use a preset",
+                  p.ocp.N, f.estimate_p90_ms, f.solves, f.iterations_p90, f.iteration_ms, f.period_ms);
     f.reason = buf;
   } else if (f.cap_ms >= f.period_ms) {
     // Lifted on purpose (e.g. recorded playback, where solves are capped by iterations only).
@@ -180,11 +189,12 @@ SolveFit probe_solve_fit(const NmpcParams& params, const models::VehicleParams& 
                   "a slow solve overruns the period",
                   f.cap_ms, f.period_ms);
     f.warning = buf;
-  } else if (f.estimate_p90_ms > f.cap_ms) {
+  } else if (f.estimate_p90_ms > std::min(f.cap_ms, budget_ms)) {
     std::snprintf(buf, sizeof buf,
-                  "N %d: a solve needs about %.1f ms on an idle core (90th percentile), above the %.1f ms CPU-time cap: "
-                  "solves will often stop at the cap (raise solver.max_cpu_time_s or shorten ocp.N)",
-                  p.ocp.N, f.estimate_p90_ms, f.cap_ms);
+                  "N %d: a solve needs about %.1f ms on an idle core (90th percentile), above the %.1f ms CPU-time cap "
+                  "or %.0f %% of the period: solves will often stop at the cap (raise solver.max_cpu_time_s or shorten "
+                  "ocp.N)",
+                  p.ocp.N, f.estimate_p90_ms, f.cap_ms, 100 * kSolveBudgetFraction);
     f.warning = buf;
   }
   f.fits = f.reason.empty();

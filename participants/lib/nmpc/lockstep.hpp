@@ -65,7 +65,7 @@ LockstepResult fly_lockstep(control::Controller& controller, const control::Miss
                             const LockstepOptions& options = {});
 
 // Whether a configuration's solves fit its control period, measured at start (issue 18): a
-// short lockstep flight of a probe mission (hovering at (0, 0, 1) toward a target 2.2 m off
+// 0.8 s lockstep flight (on a thread at nice +10) of a probe mission (hovering at (0, 0, 1) toward a target 2.2 m off
 // past two obstacles, the arena ±2.5 m) with the parameters' horizon, weights and iteration
 // cap, point to point (a trajectory preset tracks its reference with an NLP of the same
 // size; the planner runs on its own thread), the CPU-time cap lifted to 10x so every solve
@@ -74,8 +74,8 @@ LockstepResult fly_lockstep(control::Controller& controller, const control::Miss
 // per iteration: what a solve costs when nothing else runs). Iterations are deterministic
 // and the cheapest iterations are not slowed by load, so a busy machine (the launcher starts
 // every participant at once) does not turn a fitting configuration away. It fits when the
-// 90th percentile of the estimate is within 80 % of the period; an estimate above the cap
-// (solves will often stop there) and a cap not below the period are warnings.
+// 90th percentile of the estimate is within the period; an estimate above the cap or 80 % of
+// the period (solves will often stop there) and a cap not below the period are warnings.
 struct SolveFit {
   bool fits = false;
   int solves = 0;             // warm solves measured (the first few, cold, left out)

@@ -1037,7 +1037,7 @@ TEST(SolveFit, GivenThePresetsWhenProbedThenEachFitsTheTenMillisecondPeriod) {
     EXPECT_TRUE(f.fits) << preset << ": " << f.reason;
     EXPECT_GE(f.solves, 70) << preset;
     EXPECT_GT(f.iteration_ms, 0.0) << preset;
-    EXPECT_LE(f.estimate_p90_ms, 0.8 * f.period_ms) << preset << ": " << f.summary();
+    EXPECT_LE(f.estimate_p90_ms, f.period_ms) << preset << ": " << f.summary();
   }
 }
 
@@ -1046,9 +1046,9 @@ TEST(SolveFit, GivenAHorizonOfFortyEightWhenProbedThenRefusedNamingTheCapAndTheF
   p.ocp.N = 48;
   const SolveFit f = probe_solve_fit(p, models::VehicleParams{}, 100.0);
   EXPECT_FALSE(f.fits) << f.summary();
-  EXPECT_GT(f.estimate_p90_ms, 0.8 * f.period_ms);
+  EXPECT_GT(f.estimate_p90_ms, f.period_ms);
   EXPECT_NE(f.reason.find("N 48"), std::string::npos) << f.reason;
-  EXPECT_NE(f.reason.find("of the 10.0 ms control period"), std::string::npos) << f.reason;
+  EXPECT_NE(f.reason.find("more than the 10.0 ms control period"), std::string::npos) << f.reason;
   EXPECT_NE(f.reason.find("iterations x"), std::string::npos) << f.reason;
 }
 

@@ -61,6 +61,11 @@ struct SafetyParams {
   double late_hysteresis_s = 0.05;  // [s] the same after vetoes for lateness alone (stale proposal/odometry,
                                     //     controller dead): a starved controller resumes as soon as it is
                                     //     fresh and its rollout is clear, instead of braking 0.3 s per stall
+  // dead-man (off when deadman_timeout_s is 0): once the operator's heartbeat
+  // (/vlrr/operator/heartbeat) has been heard, missing it this long holds (as the operator's
+  // hold), and deadman_land_after_s longer lands (as the operator's land).
+  double deadman_timeout_s = 0.0;     // [s]
+  double deadman_land_after_s = 5.0;  // [s]
   // fallback: brake to a hover at a safe point
   // emergency braking (PX4's position mode: MPC_ACC_HOR_MAX 5); the planner's stopping
   // constraint reads the same defaults (world::BrakeModel)
@@ -103,6 +108,8 @@ struct SafetyParams {
     v("max_touchdown_speed_mps", max_touchdown_speed_mps, greater_than(0.0));
     v("hysteresis_s", hysteresis_s, at_least(0.0));
     v("late_hysteresis_s", late_hysteresis_s, at_least(0.0));
+    v("deadman_timeout_s", deadman_timeout_s, at_least(0.0));
+    v("deadman_land_after_s", deadman_land_after_s, at_least(0.0));
     v("brake_acc_mps2", brake_acc_mps2, greater_than(0.0));
     v("brake_jerk_mps3", brake_jerk_mps3, greater_than(0.0));
     v("safe_point_margin_m", safe_point_margin_m, at_least(0.0));
