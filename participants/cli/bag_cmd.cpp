@@ -7,7 +7,6 @@
 // Exit codes: 0 done, 2 bad input (flags, topic names), 1 another failure (a bag that
 // cannot be written or read: the message names the path). `bench` measures the recorder
 // (a child process) under a synthetic load: messages sent vs recorded, and its CPU.
-#include <fastdds/dds/publisher/DataWriter.hpp>
 #include <nlohmann/json.hpp>
 
 #include <signal.h>
@@ -353,7 +352,7 @@ int do_bench(BenchArgs& a, Shutdown& sd) {
   sd.wait_for(0.3);
   const double cpu1 = cpu_seconds(rec.pid());
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  for (auto& s : streams) s.writer->raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2, 0));
+  for (auto& s : streams) s.writer->wait_for_acknowledgments(2.0);
   sd.wait_for(0.2);
   rec.signal(SIGINT);
   if (!rec.wait(20.0)) throw std::runtime_error("the recorder did not stop on SIGINT");

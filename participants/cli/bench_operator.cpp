@@ -107,13 +107,8 @@ int do_bench_operator(OperatorBenchArgs& a, Shutdown& sd) {
     return last_at_ns;
   };
   auto send = [&](std::uint8_t code, uint32_t seq) {
-    vlrr_msgs::msg::dds_::OperatorCommand_ c;
     const int64_t now = clock.now_ns();
-    c.stamp(convert::to_time(now));
-    c.command(code);
-    c.source("vlrr bench operator");
-    c.seq(seq);
-    op.write(c);
+    op.write(convert::to_operator_command(code, now, "vlrr bench operator", seq));
     return now;
   };
   const auto proposal = [](const std::string& s, double) { return s == "bench"; };

@@ -14,7 +14,6 @@
 #include <sstream>
 #include <thread>
 
-#include <fastdds/dds/publisher/DataWriter.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
@@ -121,11 +120,8 @@ struct Flight {
     const double now = monotonic_s();
     if (!heartbeat || now < next_beat_s) return;
     next_beat_s = now + 0.2;
-    vlrr_msgs::msg::dds_::OperatorCommand_ c;
-    c.stamp(convert::to_time(SystemClock().now_ns()));
-    c.command(vlrr_msgs::msg::OperatorCommand_Constants::HEARTBEAT);
-    c.source("vlrr mission run");
-    heartbeat->write(c);
+    heartbeat->write(convert::to_operator_command(vlrr_msgs::msg::OperatorCommand_Constants::HEARTBEAT,
+                                                  SystemClock().now_ns(), "vlrr mission run", 0));
   }
 
   void progress(const std::string& line) const {
@@ -226,12 +222,7 @@ struct Flight {
   // second Ctrl-C sends kill. What the flight's error then says.
   std::string land_on_interrupt(dds::Writer<vlrr_msgs::msg::dds_::OperatorCommand_>& op_w) {
     auto send = [&](std::uint8_t code, std::uint32_t seq) {
-      vlrr_msgs::msg::dds_::OperatorCommand_ c;
-      c.stamp(convert::to_time(SystemClock().now_ns()));
-      c.command(code);
-      c.source("vlrr mission run (Ctrl-C)");
-      c.seq(seq);
-      op_w.write(c);
+      op_w.write(convert::to_operator_command(code, SystemClock().now_ns(), "vlrr mission run (Ctrl-C)", seq));
     };
     send(vlrr_msgs::msg::OperatorCommand_Constants::LAND, 1);
     progress("Ctrl-C: landing (Ctrl-C again kills the motors, a third exits at once)");
@@ -239,7 +230,7 @@ struct Flight {
     for (;;) {
       if (shutdown.signals() >= 2) {
         send(vlrr_msgs::msg::OperatorCommand_Constants::KILL, 2);
-        op_w.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 0));
+        op_w.wait_for_acknowledgments(1.0);
         progress("Ctrl-C again: motors killed");
         return "interrupted during the flight: motors killed";
       }

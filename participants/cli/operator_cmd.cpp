@@ -5,8 +5,6 @@
 //
 // Exit codes: 0 acknowledged, 1 no monitor matched or no acknowledgement in --wait seconds,
 // 2 bad flags.
-#include <fastdds/dds/publisher/DataWriter.hpp>
-
 #include <unistd.h>
 
 #include <atomic>
@@ -47,20 +45,14 @@ int send(const OperatorArgs& a, std::uint8_t command, const std::string& name) {
     std::cerr << "vlrr mission " << name << ": no safety monitor on the bus after " << a.wait_s << " s" << std::endl;
     return 1;
   }
-  vlrr_msgs::msg::dds_::OperatorCommand_ m;
-  m.stamp(convert::to_time(SystemClock().now_ns()));
-  m.command(command);
-  m.source("vlrr mission " + name + " (pid " + std::to_string(getpid()) + ")");
-  m.seq(1);
+  const auto m = convert::to_operator_command(command, SystemClock().now_ns(),
+                                             "vlrr mission " + name + " (pid " + std::to_string(getpid()) + ")", 1);
   const auto t0 = std::chrono::steady_clock::now();
   if (!w.write(m)) {
     std::cerr << "vlrr mission " << name << ": DDS refused the command" << std::endl;
     return 1;
   }
-  const auto ns = static_cast<int64_t>(a.wait_s * 1e9);
-  if (w.raw()->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(static_cast<int32_t>(ns / 1000000000),
-                                                                        static_cast<uint32_t>(ns % 1000000000))) !=
-      ReturnCode_t::RETCODE_OK) {
+  if (!w.wait_for_acknowledgments(a.wait_s)) {
     std::cerr << "vlrr mission " << name << ": not acknowledged by every monitor within " << a.wait_s << " s" << std::endl;
     return 1;
   }

@@ -98,6 +98,16 @@ models::Input from_motor_command(const vlrr_msgs::msg::dds_::MotorCommand_& m) {
   return u;
 }
 
+vlrr_msgs::msg::dds_::OperatorCommand_ to_operator_command(std::uint8_t command, int64_t stamp_ns,
+                                                           const std::string& source, uint32_t seq) {
+  vlrr_msgs::msg::dds_::OperatorCommand_ c;
+  c.stamp(to_time(stamp_ns));
+  c.command(command);
+  c.source(source);
+  c.seq(seq);
+  return c;
+}
+
 control::Mission to_mission(const vlrr_msgs::msg::dds_::MissionPlan_& plan, const world::ArenaBox& arena) {
   control::Mission m;
   m.request_id = plan.request_id();

@@ -16,6 +16,7 @@
 #include "participants/lib/control/control.hpp"
 #include "vlrr_msgs/msg/MissionPlan.h"
 #include "vlrr_msgs/msg/MotorCommand.h"
+#include "vlrr_msgs/msg/OperatorCommand.h"
 
 namespace vlrr::convert {
 
@@ -34,6 +35,9 @@ geometry_msgs::msg::dds_::PoseStamped_ to_pose_stamped(const models::State& x, i
 vlrr_msgs::msg::dds_::MotorCommand_ to_motor_command(const models::Input& u, int64_t stamp_ns, uint64_t seq,
                                                      const std::string& source);
 models::Input from_motor_command(const vlrr_msgs::msg::dds_::MotorCommand_& m);
+// An operator's command (vlrr_msgs/OperatorCommand_Constants: HEARTBEAT, HOLD, ... DISARM).
+vlrr_msgs::msg::dds_::OperatorCommand_ to_operator_command(std::uint8_t command, int64_t stamp_ns,
+                                                           const std::string& source, uint32_t seq);
 
 // The plan's targets (at the plan's flight altitude) and obstacles, for a controller.
 control::Mission to_mission(const vlrr_msgs::msg::dds_::MissionPlan_& plan, const world::ArenaBox& arena);

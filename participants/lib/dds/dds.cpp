@@ -111,6 +111,12 @@ bool WriterBase::wait_for_matched(int n, double timeout_s) const {
   return wait_until([&] { return matched() >= n; }, timeout_s);
 }
 
+bool WriterBase::wait_for_acknowledgments(double timeout_s) const {
+  const auto ns = static_cast<int64_t>(std::max(0.0, timeout_s) * 1e9);
+  const eprosima::fastrtps::Duration_t d(static_cast<int32_t>(ns / 1000000000), static_cast<uint32_t>(ns % 1000000000));
+  return writer_->wait_for_acknowledgments(d) == ReturnCode_t::RETCODE_OK;
+}
+
 int ReaderBase::matched() const {
   fdds::SubscriptionMatchedStatus s;
   reader_->get_subscription_matched_status(s);

@@ -94,6 +94,9 @@ class WriterBase {
   int matched() const;
   // Blocks until at least n readers matched or timeout_s passes.
   bool wait_for_matched(int n, double timeout_s) const;
+  // Blocks until every matched reliable reader acknowledged every sample written, or
+  // timeout_s passes; false on the timeout.
+  bool wait_for_acknowledgments(double timeout_s) const;
 
  protected:
   WriterBase(fdds::DataWriter* w, topics::TopicSpec spec) : writer_(w), spec_(std::move(spec)) {}
