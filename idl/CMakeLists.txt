@@ -34,6 +34,8 @@ set(VLRR_IDL_FILES
   vlrr_msgs/msg/NmpcStatus.idl
   vlrr_msgs/msg/SafetyStatus.idl
   vlrr_msgs/msg/OperatorCommand.idl
+  vlrr_msgs/msg/TrajectoryPoint.idl
+  vlrr_msgs/msg/Trajectory.idl
   tf2_msgs/msg/TFMessage.idl
   rmw_dds_common/msg/Gid.idl
   rmw_dds_common/msg/NodeEntitiesInfo.idl

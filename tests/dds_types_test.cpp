@@ -46,7 +46,7 @@ TEST(DdsTypes, GivenEveryIdlTypeThenNameIsRmwStyleAndCdrRoundTripsExactly) {
   VLRR_ALL_TYPES(VLRR_CHECK)
 #undef VLRR_CHECK
   EXPECT_EQ(seed - 1, testing::all_ros_types().size());
-  EXPECT_EQ(testing::all_ros_types().size(), 33u);
+  EXPECT_EQ(testing::all_ros_types().size(), 35u);
 }
 
 TEST(DdsTypes, GivenTypedSampleThenSchemaDecodesTheFieldsSet) {

@@ -33,6 +33,8 @@
 #include "vlrr_msgs/msg/PlanPointPubSubTypes.h"
 #include "vlrr_msgs/msg/SafetyStatusPubSubTypes.h"
 #include "vlrr_msgs/msg/OperatorCommandPubSubTypes.h"
+#include "vlrr_msgs/msg/TrajectoryPointPubSubTypes.h"
+#include "vlrr_msgs/msg/TrajectoryPubSubTypes.h"
 #include "tf2_msgs/msg/TFMessagePubSubTypes.h"
 
 #define VLRR_ALL_TYPES(X)                                                                                      \
@@ -68,6 +70,8 @@
   X(vlrr_msgs, NmpcStatus)                                                                                     \
   X(vlrr_msgs, SafetyStatus)                                                                                   \
   X(vlrr_msgs, OperatorCommand)                                                                                \
+  X(vlrr_msgs, TrajectoryPoint)                                                                                \
+  X(vlrr_msgs, Trajectory)                                                                                     \
   X(tf2_msgs, TFMessage)
 // rmw_dds_common's types are left out: every participant registers ParticipantEntitiesInfo
 // for ros_discovery_info (ros_graph.hpp), so a probe topic of that type would share it.
