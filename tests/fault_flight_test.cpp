@@ -111,12 +111,13 @@ TEST(FaultFlight, GivenLoadedMachineFaultsWhenNmpcFliesThenNoCollisionNoKeepOutN
   }
 }
 
-// The fast preset (the planner's stoppable, certified trajectory, tracked) behind the
-// monitor, no faults: every target, and not one veto, in both of the paper's scenes.
-// Measured: scene 1 2.79 s, scene 2 4.18 s (the default preset: 3.78 s / 5.20 s with 37 /
-// 77 vetoes; the physical limits 1.696 / 1.923 s).
+// The fast preset (the planner's trajectory, certified by a monitor that follows it,
+// tracked) behind a monitor that has the plan, no faults: every target, and not one veto,
+// in both of the paper's scenes, within issue 18's goals (1.5x the physical limits 1.696 /
+// 1.923 s: 2.5 / 2.9 s). Measured: 2.30 s and 2.59 s (1.36x, 1.35x; with the stoppable
+// plans of a monitor that braked straight: 2.79 s and 4.18 s).
 TEST(FaultFlight, GivenNoFaultsWhenTheFastPresetFliesScenesOneAndTwoThenNotOneVeto) {
-  for (const auto& [file, bound_s] : {std::pair<const char*, double>{"scene1.yaml", 3.3}, {"scene2.yaml", 4.7}}) {
+  for (const auto& [file, bound_s] : {std::pair<const char*, double>{"scene1.yaml", 2.5}, {"scene2.yaml", 2.9}}) {
     const Scene s = load_scene(testing::source_dir() + "/scenes/" + file);
     nmpc::NmpcParams np = nmpc::nmpc_preset("fast");
     np.solver.max_cpu_time_s = 0.5;  // iteration caps only: the same flight on a loaded machine

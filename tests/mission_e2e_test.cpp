@@ -12,6 +12,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <atomic>
 #include <thread>
@@ -131,6 +132,28 @@ TEST(MissionEndToEnd, GivenSceneOneWhenNmpcFliesThenEveryTargetReachedSafely) {
   EXPECT_NEAR(row.value("limit_s", 0.0), 1.68, 0.05 * 1.68);
   EXPECT_NEAR(row.value("ratio_to_limit", 0.0), lock / row.value("limit_s", 1.0), 1e-9);
   std::printf("[mission] scene1 nmpc paper: DDS %.2f s, lockstep %.2f s\n", dds, lock);
+}
+
+// GIVEN scene 1 WHEN the fast preset flies it over DDS THEN the NMPC's trajectory reaches
+// the monitor on /vlrr/nmpc/trajectory (its log names it, and follows it: follow_plan is
+// on) and nothing collides. Whether every target is reached in time is not asserted here:
+// over DDS the fast preset depends on this VM's speed, which varies 1.5x (issue 18's note).
+TEST(MissionEndToEnd, GivenSceneOneWhenTheFastPresetFliesThenTheMonitorGetsItsTrajectory) {
+  const std::string out = out_dir("fast");
+  auto args = mission_args(out, "nmpc");
+  args.insert(args.end(), {"--preset", "fast"});
+  int code = -1;
+  const auto j = run_and_parse(args, &code);
+  ASSERT_FALSE(j.is_null());
+  EXPECT_EQ(j.value("preset", ""), "fast");
+  EXPECT_EQ(j.value("targets_total", 0), 3);
+  std::ifstream log(fs::path(out) / "logs" / "safety_monitor.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("] trajectory "), std::string::npos) << "no trajectory reached the monitor";
+  EXPECT_EQ(text.find("not followed"), std::string::npos);
+  EXPECT_EQ(text.find("refused"), std::string::npos);
+  EXPECT_EQ(processes_mentioning(out), 0) << "participants left running";
+  fs::remove_all(out);
 }
 
 // GIVEN scene files WHEN `vlrr plan` plans them THEN the limit, the JSON keys, and clear

@@ -25,6 +25,7 @@
 #include "vlrr_msgs/msg/MotorCommandPubSubTypes.h"
 #include "vlrr_msgs/msg/OperatorCommandPubSubTypes.h"
 #include "vlrr_msgs/msg/SafetyStatusPubSubTypes.h"
+#include "vlrr_msgs/msg/TrajectoryPubSubTypes.h"
 
 namespace vlrr {
 namespace {
@@ -175,6 +176,63 @@ TEST(SafetyNode, GivenControllerSilentThenFallbackKeepsCommanding) {
   EXPECT_TRUE(st.reasons() & (C::REASON_PROPOSAL_STALE | C::REASON_CONTROLLER_DEAD)) << st.reason_text();
   mon.signal(SIGTERM);
   EXPECT_TRUE(mon.wait(5.0));
+}
+
+// A controller's trajectory from the hover at (0, 0, 1): 1.5 m along +x in 2 s, rest to
+// rest. `break_at` >= 0 makes that point's time go backwards (malformed).
+vlrr_msgs::msg::dds_::Trajectory_ straight_trajectory(int break_at = -1) {
+  const models::VehicleParams vp;
+  control::PlannedTrajectory t;
+  t.id = 1;
+  t.planned_s = 2.0;
+  for (int k = 0; k <= 200; ++k) {
+    const double tk = k * 0.01, s = tk / 2.0;
+    models::State x = models::hover_state(Eigen::Vector3d(1.5 * (3 * s * s - 2 * s * s * s), 0, 1));
+    x[models::kV] = 1.5 * (6 * s - 6 * s * s) / 2.0;
+    t.t_s.push_back(k == break_at ? 0.0 : tk);
+    t.x.push_back(x);
+    t.u.push_back(models::hover_input(vp));
+  }
+  return convert::to_trajectory(t, 0, "test");
+}
+
+// GIVEN the controller's trajectory on /vlrr/nmpc/trajectory WHEN the controller falls
+// silent on it THEN the fallback follows the trajectory ("fallback:follow"); a malformed
+// trajectory replaces it and is refused: the fallback brakes straight, and the monitor
+// goes on.
+TEST(SafetyNode, GivenATrajectoryWhenTheControllerFallsSilentThenTheFallbackFollowsIt) {
+  Process mon({"vlrr-safety-monitor", "--qos", testing::local_qos(), "--domain",
+               std::to_string(testing::test_domain())});
+  Rig rig;
+  auto& traj = rig.part.writer<vlrr_msgs::msg::dds_::Trajectory_PubSubType>(topics::nmpc_trajectory());
+  ASSERT_TRUE(testing::eventually([&] { return rig.last_source() == "test"; }, 20.0)) << mon.err();
+  traj.write(straight_trajectory());
+  ASSERT_TRUE(testing::eventually([&] { return mon.err().find("trajectory 1 of plan 'test'") != std::string::npos; },
+                                  5.0))
+      << mon.err();
+  {
+    std::lock_guard<std::mutex> l(rig.feed_m);
+    rig.propose = false;
+  }
+  EXPECT_TRUE(testing::eventually([&] { return rig.last_source() == "fallback:follow"; }, 5.0)) << rig.last_source();
+
+  {
+    std::lock_guard<std::mutex> l(rig.feed_m);
+    rig.propose = true;
+  }
+  ASSERT_TRUE(testing::eventually([&] { return rig.last_source() == "test"; }, 5.0)) << rig.last_source();
+  traj.write(straight_trajectory(50));
+  ASSERT_TRUE(testing::eventually([&] { return mon.err().find("refused: point 50") != std::string::npos; }, 5.0))
+      << mon.err();
+  {
+    std::lock_guard<std::mutex> l(rig.feed_m);
+    rig.propose = false;
+  }
+  EXPECT_TRUE(testing::eventually([&] { return rig.last_source() == "fallback:brake" || rig.last_source() == "fallback:hold"; }, 5.0))
+      << rig.last_source();
+  mon.signal(SIGTERM);
+  EXPECT_TRUE(mon.wait(5.0));
+  EXPECT_EQ(mon.exit_code(), 0) << mon.err();
 }
 
 // GIVEN the monitor passing a hovering vehicle's proposals WHEN the operator runs

@@ -29,7 +29,8 @@ std::unique_ptr<control::Controller> make_controller(const std::string& name, co
   if (name == "nmpc-paper") return std::make_unique<nmpc::NmpcController>(nmpc::nmpc_preset("paper"), vp);
   if (name == "nmpc-fast") return std::make_unique<nmpc::NmpcController>(nmpc::nmpc_preset("fast"), vp);
   if (name == "autopilot") return std::make_unique<autopilot::AutopilotController>(autopilot::AutopilotParams{}, vp);
-  throw ConfigError("bench mission: unknown controller '" + name + "' (nmpc, nmpc-paper, nmpc-fast, autopilot)");
+  throw ConfigError("bench mission: unknown controller '" + name +
+                    "' (nmpc, nmpc-paper, nmpc-fast, autopilot)");
 }
 
 // The scene's physical limit (planner at thrust margin 1, no margins; vlrr plan --limit),

@@ -87,9 +87,9 @@ nlohmann::json certification_json(const safety::PathCertification& c) {
 void add_plan_command(CLI::App& app, Context& ctx) {
   struct Args {
     std::string scene, config, vehicle, csv, order;
-    double thrust_margin = -1, keep_out_margin = -1, tolerance = -1, tilt = -1;
+    double thrust_margin = -1, keep_out_margin = -1, tolerance = -1, tilt = -1, motor_floor = -1, rate = -1;
     int nodes = 0;
-    bool limit = false, no_brake = false, stoppable = false, json = false, certify = false, certified = false;
+    bool no_follow = false, limit = false, no_brake = false, stoppable = false, json = false, certify = false, certified = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* c = app.add_subcommand("plan", "the time-optimal trajectory through a scene's targets (full model)");
@@ -98,6 +98,8 @@ void add_plan_command(CLI::App& app, Context& ctx) {
   c->add_option("--vehicle", a->vehicle, "vehicle YAML (section 'vehicle')")->check(CLI::ExistingFile);
   c->add_flag("--limit", a->limit, "the physical limit's settings (thrust 1, no margins, 0.15 m, no brake leg)");
   c->add_option("--thrust-margin", a->thrust_margin, "motor forces <= this x the maximum")->check(CLI::Range(0.3, 1.0));
+  c->add_option("--motor-floor", a->motor_floor, "full model: motor forces >= this x the maximum")->check(CLI::Range(0.0, 0.5));
+  c->add_option("--rate-max", a->rate, "[rad/s] roll and pitch rate limit")->check(CLI::Range(0.1, 50.0));
   c->add_option("--keep-out-margin", a->keep_out_margin, "[m] beyond obstacle + vehicle radius")->check(CLI::Range(0.0, 5.0));
   c->add_option("--tolerance", a->tolerance, "[m] a target is passed within this")->check(CLI::Range(0.001, 5.0));
   c->add_option("--tilt-max-deg", a->tilt, "[deg] tilt limit")->check(CLI::Range(1.0, 89.0));
@@ -105,6 +107,7 @@ void add_plan_command(CLI::App& app, Context& ctx) {
   c->add_option("--order", a->order, "given or fastest")->check(CLI::IsMember({"given", "fastest"}));
   c->add_flag("--no-brake", a->no_brake, "no brake leg after the last target");
   c->add_flag("--stoppable", a->stoppable, "the monitor's brake stops the vehicle inside the fence from every node");
+  c->add_flag("--no-follow", a->no_follow, "certify as a monitor without the plan: its fallback brakes straight (safety.follow_plan off)");
   c->add_flag("--certify", a->certify, "ask the safety monitor's rollout rule at every 10 ms of the plan");
   c->add_flag("--certified", a->certified,
               "plan until the monitor's rule certifies the plan (rounds of local tightening; implies --certify)");
@@ -122,11 +125,14 @@ void add_plan_command(CLI::App& app, Context& ctx) {
       if (a->keep_out_margin >= 0) pp.keep_out_margin_m = a->keep_out_margin;
       if (a->tolerance > 0) pp.pass_tolerance_m = a->tolerance;
       if (a->tilt > 0) pp.tilt_max_deg = a->tilt;
+      if (a->motor_floor >= 0) pp.motor_floor = a->motor_floor;
+      if (a->rate > 0) pp.rate_max_rps = a->rate;
       if (a->nodes > 0) pp.nodes_per_leg = a->nodes;
       if (!a->order.empty()) pp.order = a->order;
       if (a->no_brake) pp.brake_to_stop = false;
       if (a->stoppable) pp.stoppable = true;
-      const safety::SafetyParams sp = monitor_params(scene, a->config);
+      safety::SafetyParams sp = monitor_params(scene, a->config);
+      if (a->no_follow) sp.follow_plan = false;
       const planner::Certifier judge =
           a->certified ? safety::plan_certifier(sp, vp, scene.world_obstacles(), pp.certify_tracking_margin_m)
                        : planner::Certifier{};

@@ -9,6 +9,7 @@
 #include "participants/lib/base/topics.hpp"
 #include "vlrr_msgs/msg/MissionPlanPubSubTypes.h"
 #include "vlrr_msgs/msg/OperatorCommandPubSubTypes.h"
+#include "vlrr_msgs/msg/TrajectoryPubSubTypes.h"
 
 namespace vlrr::safety {
 
@@ -75,6 +76,23 @@ SafetyMonitorNode::SafetyMonitorNode(const NodeContext& ctx, const SafetyNodeCon
         }
         std::lock_guard<std::mutex> l(mutex_);
         monitor_.on_predicted_path(std::move(path));
+      });
+
+  // The controller's plan: followed by the fallback and the rollout (safety.follow_plan).
+  // One that cannot be followed (not ok, malformed) clears the plan: the straight brake.
+  ctx_.participant.reader<vlrr_msgs::msg::dds_::Trajectory_PubSubType>(
+      topics::nmpc_trajectory(), [this](const vlrr_msgs::msg::dds_::Trajectory_& m, const dds::SampleMeta&) {
+        const control::PlannedTrajectory t = convert::from_trajectory(m);
+        auto plan = t.ok ? track_plan_of(t, cfg_.vehicle) : nullptr;
+        if (plan && plan->empty()) plan = nullptr;
+        if (!t.ok && m.status() == vlrr_msgs::msg::Trajectory_Constants::STATUS_OK)
+          spdlog::warn("trajectory {} of plan '{}' refused: {}; the fallback brakes straight", m.id(), m.plan_id(),
+                       t.status);
+        else if (plan)
+          spdlog::info("trajectory {} of plan '{}': {} points, {:.2f} s{}", m.id(), m.plan_id(), m.points().size(),
+                       plan->end_s(), cfg_.safety.follow_plan ? "" : " (not followed: safety.follow_plan is off)");
+        std::lock_guard<std::mutex> l(mutex_);
+        monitor_.set_plan(std::move(plan));
       });
 
   ctx_.participant.reader<vlrr_msgs::msg::dds_::MissionPlan_PubSubType>(
@@ -164,8 +182,12 @@ void SafetyMonitorNode::loop() {
     approved_->write(convert::to_motor_command(out.u_N, now_ns, seq++, source));
     const double t = seconds(now_ns);
     if (st.state != last_state) {
-      spdlog::info("state {} -> {} ({})", state_name(last_state), state_name(st.state),
-                   st.reason_text.empty() ? "no reason" : st.reason_text);
+      std::string plan;
+      if (std::isfinite(st.plan_t_s))
+        plan = fmt::format("; plan t {:.2f} s, {:.2f} m and {:.2f} m/s off it", st.plan_t_s, st.plan_error_m,
+                           st.plan_error_mps);
+      spdlog::info("state {} -> {} ({}{}; {})", state_name(last_state), state_name(st.state),
+                   st.reason_text.empty() ? "no reason" : st.reason_text, plan, out.source);
     }
     if (t >= next_status || st.state != last_state || (st.reasons != 0 && last_reasons == 0)) {
       publish_status(st, now_ns);

@@ -63,6 +63,12 @@ const TopicSpec& nmpc_path() {
   static const TopicSpec t{"/vlrr/nmpc/path", "nav_msgs/msg/Path", "reliable_volatile", 100, kNmpc, {kSafety}};
   return t;
 }
+const TopicSpec& nmpc_trajectory() {
+  // Transient local: a monitor that (re)starts mid-flight still gets the plan being flown.
+  static const TopicSpec t{"/vlrr/nmpc/trajectory", "vlrr_msgs/msg/Trajectory", "reliable_transient_local", 0, kNmpc,
+                           {kSafety, kOperator}};
+  return t;
+}
 const TopicSpec& nmpc_status() {
   static const TopicSpec t{"/vlrr/nmpc/status", "vlrr_msgs/msg/NmpcStatus", "reliable_volatile", 100, kNmpc,
                            {kOperator}};
@@ -115,7 +121,7 @@ TopicSpec probe(const std::string& ros_type) {
 std::vector<TopicSpec> all(const std::string& mocap_body) {
   return {mission_request(), operator_command(), operator_heartbeat(), mission_plan(), markers(), odom(),
           mocap_pose(mocap_body), control_proposed(), control_approved(), nmpc_path(),
-          nmpc_status(), safety_status(), sim_truth(), tf(), tf_static(), viz_trail(), viz_photo()};
+          nmpc_trajectory(), nmpc_status(), safety_status(), sim_truth(), tf(), tf_static(), viz_trail(), viz_photo()};
 }
 
 std::optional<TopicSpec> find(const std::string& ros_name) {

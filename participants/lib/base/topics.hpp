@@ -29,6 +29,7 @@ const TopicSpec& odom();              // /vlrr/odom             nav_msgs/msg/Odo
 const TopicSpec& control_proposed();  // /vlrr/control/proposed vlrr_msgs/msg/MotorCommand
 const TopicSpec& control_approved();  // /vlrr/control/approved vlrr_msgs/msg/MotorCommand
 const TopicSpec& nmpc_path();         // /vlrr/nmpc/path        nav_msgs/msg/Path
+const TopicSpec& nmpc_trajectory();   // /vlrr/nmpc/trajectory  vlrr_msgs/msg/Trajectory (the plan flown)
 const TopicSpec& nmpc_status();       // /vlrr/nmpc/status      vlrr_msgs/msg/NmpcStatus
 const TopicSpec& safety_status();     // /vlrr/safety/status    vlrr_msgs/msg/SafetyStatus
 const TopicSpec& sim_truth();         // /vlrr/sim/truth        nav_msgs/msg/Odometry

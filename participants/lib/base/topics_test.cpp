@@ -19,7 +19,7 @@ TEST(Topics, GivenRegistryThenEveryNameIsUniqueAndUnderVlrr) {
     EXPECT_FALSE(t.writer.empty());
     EXPECT_GE(t.rate_hz, 0.0);
   }
-  EXPECT_EQ(names.size(), 17u);
+  EXPECT_EQ(names.size(), 18u);
 }
 
 TEST(Topics, GivenRosNamesThenDdsNamesHaveRtPrefix) {

@@ -230,6 +230,11 @@ CascadeOutput Cascade::update(double dt_s, const models::State& x, const Setpoin
   double collective = F.norm();
   if (b3_z > 1e-3) collective = std::clamp(F.z() / b3_z, T_min, collective);
   out.w_sp_B = attitude_rates(q, q_sp);
+  if (sp.w_ff_B.allFinite() && !sp.w_ff_B.isZero()) {
+    const Eigen::Vector3d lim(p_.rollrate_max_deg_s * kDegToRad, p_.pitchrate_max_deg_s * kDegToRad,
+                              p_.yawrate_max_deg_s * kDegToRad);
+    out.w_sp_B = (out.w_sp_B + sp.w_ff_B).cwiseMax(-lim).cwiseMin(lim);
+  }
 
   // --- rates -> torques -> mixer
   out.tau_B = rate_torques(dt_s, w, out.w_sp_B, last_saturated_);

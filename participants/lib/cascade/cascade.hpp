@@ -38,6 +38,7 @@ struct Setpoint {
   Eigen::Vector3d v_W{0, 0, 0};           // [m/s] world feed-forward (the setpoint on free axes)
   Eigen::Vector3d a_W{0, 0, 0};           // [m/s²] world feed-forward
   double yaw_rad = 0.0;                   // [rad] heading
+  Eigen::Vector3d w_ff_B{0, 0, 0};        // [rad/s] body-rate feed-forward (a planned trajectory's rates)
   bool smooth = false;  // jerk-limit the velocity setpoint (hold/brake); off for trajectories
 };
 
@@ -79,6 +80,8 @@ class Cascade {
   // Clears integrators and filters; the smoother starts from x's velocity.
   void reset(const models::State& x);
   void set_smoothing(const SmoothingLimits& l) { smoother_.set_limits(l); }
+  // New limits and gains, the integrators and filters kept (a change of flight mode).
+  void set_params(const CascadeParams& p) { p_ = p; }
   CascadeOutput update(double dt_s, const models::State& x, const Setpoint& sp);
 
   // Attitude stage alone (used by the blind level-hold): body-rate setpoint for q -> q_sp.

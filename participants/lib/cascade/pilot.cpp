@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace vlrr::autopilot {
 
@@ -17,6 +18,7 @@ const char* mode_name(Mode m) {
     case Mode::kLanded: return "landed";
     case Mode::kFollow: return "follow";
     case Mode::kBrake: return "brake";
+    case Mode::kTrack: return "track";
   }
   return "?";
 }
@@ -29,7 +31,8 @@ double yaw_of_state(const models::State& x) {
 }
 }  // namespace
 
-Pilot::Pilot(const PilotParams& p, const models::VehicleParams& vp) : p_(p), vp_(vp), cascade_(p.cascade, vp) {}
+Pilot::Pilot(const PilotParams& p, const models::VehicleParams& vp)
+    : p_(p), vp_(vp), cascade_(p.cascade, vp), tracker_(p.track, vp) {}
 
 void Pilot::idle() { mode_ = Mode::kIdle; }
 
@@ -75,6 +78,23 @@ void Pilot::follow(std::vector<Waypoint> waypoints, const models::State& x, doub
   hold_p_ = leg_from_;
   mode_ = Mode::kFollow;
   if (!route_done_) start_leg(t_s);
+}
+
+void Pilot::track(std::shared_ptr<const TrackPlan> plan, double plan_t_s, const models::State& x, double t_s) {
+  cascade_.reset(x);
+  if (!plan || plan->empty() || !std::isfinite(plan_t_s)) {
+    hold(x.segment<3>(kP), x);
+    return;
+  }
+  plan_ = std::move(plan);
+  plan_offset_s_ = plan_t_s - t_s;
+  yaw_sp_ = yaw_of_state(x);
+  hold_p_ = plan_->at(plan_->end_s()).p_W;
+  mode_ = Mode::kTrack;
+}
+
+double Pilot::track_time_s(double t_s) const {
+  return mode_ == Mode::kTrack ? t_s + plan_offset_s_ : std::numeric_limits<double>::quiet_NaN();
 }
 
 void Pilot::start_leg(double t_s) {
@@ -148,6 +168,10 @@ models::Input Pilot::update(double t_s, const models::State& x) {
       }
       break;
     }
+    case Mode::kTrack:  // past the plan's end, its last point at rest: a hover there
+      last_ = CascadeOutput{};
+      last_.u_N = tracker_.update(x, plan_->at(t_s + plan_offset_s_));
+      return last_.u_N;
     case Mode::kFollow: {
       if (!route_done_) {
         const Waypoint& wp = route_[static_cast<std::size_t>(wp_index_)];

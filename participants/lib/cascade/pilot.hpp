@@ -17,6 +17,11 @@
 //   kFollow  waypoint following: straight jerk-limited legs, a stop at each waypoint; the
 //            next leg starts once the leg's profile has ended and the vehicle is within the
 //            acceptance radius of its end
+//   kTrack   a timed trajectory (TrackPlan) from a given plan time on, by the
+//            TrackController (the planned forces as feed-forward, not the cascade: PX4's
+//            attitude loop lags a time-optimal plan's turns by ~0.15 s, which cost 0.9 m);
+//            past its end, a hover at its last point (a plan ends at rest), by the same
+//            controller
 // Inputs : mode commands with the measured state; update(t_s, x) at the control rate.
 // Outputs: motor forces [N], always finite and within limits.
 #pragma once
@@ -24,6 +29,7 @@
 #include <Eigen/Core>
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -31,12 +37,13 @@
 #include "models/quadrotor.hpp"
 #include "participants/lib/cascade/cascade.hpp"
 #include "participants/lib/cascade/params.hpp"
+#include "participants/lib/cascade/track.hpp"
 #include "participants/lib/cascade/trajectory.hpp"
 #include "participants/lib/control/control.hpp"
 
 namespace vlrr::autopilot {
 
-enum class Mode { kIdle, kHold, kLand, kLanded, kFollow, kBrake };
+enum class Mode { kIdle, kHold, kLand, kLanded, kFollow, kBrake, kTrack };
 const char* mode_name(Mode m);
 
 struct PilotParams {
@@ -46,11 +53,13 @@ struct PilotParams {
   SmoothingLimits hold_smoothing;  // MPC_ACC_HOR / MPC_ACC_*_MAX / MPC_JERK_AUTO
   double brake_stop_speed_mps = 0.2;  // [m/s] kBrake turns into kHold below this horizontal speed
   double brake_fade_s = 0.15;  // [s] kBrake's deceleration fades as speed / this near the stop (~ the attitude loop's 1/roll_p)
+  TrackGains track;  // kTrack's controller
   template <class V>
   void visit(V& v) {
     v("cascade", cascade);
     v("brake_stop_speed_mps", brake_stop_speed_mps, greater_than(0.0));
     v("brake_fade_s", brake_fade_s, greater_than(0.0));
+    v("track", track);
     v("trajectory", trajectory);
     v("land", land);
     v("hold_smoothing", hold_smoothing);
@@ -78,6 +87,10 @@ class Pilot {
   void land(const models::State& x);
   // Fly the waypoints in order from x's position (the first leg starts there).
   void follow(std::vector<Waypoint> waypoints, const models::State& x, double t_s);
+  // Track `plan` from plan time plan_t_s, which is now (t_s); an empty plan holds here.
+  void track(std::shared_ptr<const TrackPlan> plan, double plan_t_s, const models::State& x, double t_s);
+  // kTrack: the plan time being flown at t_s (NaN in other modes).
+  double track_time_s(double t_s) const;
 
   // Motor forces [N] for state x at time t_s (dt from the previous call).
   models::Input update(double t_s, const models::State& x);
@@ -118,6 +131,10 @@ class Pilot {
   StraightLeg leg_;
   double leg_t0_ = 0.0;
   Eigen::Vector3d leg_from_ = Eigen::Vector3d::Zero();
+  // track
+  TrackController tracker_;
+  std::shared_ptr<const TrackPlan> plan_;
+  double plan_offset_s_ = 0.0;  // plan time = t_s + this
   CascadeOutput last_;
 };
 

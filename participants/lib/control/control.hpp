@@ -6,6 +6,8 @@
 
 #include <Eigen/Core>
 
+#include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -83,6 +85,21 @@ struct ControllerStatus {
   double validation_error_m = 0.0;  // [m] CVODE vs RK4 over the plan (NMPC); 0 if not computed
 };
 
+// A controller's planned trajectory (the time-optimal plan it tracks), sampled: states and
+// the inputs held from each sample to the next, at increasing plan times from 0. Ends at
+// rest (the planner's brake leg). `id` increases by one per plan of a controller; `ok`
+// false with `status` naming the target and the reason when the mission cannot be flown
+// (then empty: the vehicle holds).
+struct PlannedTrajectory {
+  std::uint32_t id = 0;
+  bool ok = true;
+  std::string status;
+  double planned_s = 0.0;  // [s] plan time the last target is passed at
+  std::vector<double> t_s;
+  std::vector<models::State> x;
+  std::vector<models::Input> u;
+};
+
 // A controller: one call per control tick. Implementations never throw from update()
 // and never return a non-finite or out-of-limit force.
 class Controller {
@@ -97,6 +114,8 @@ class Controller {
   virtual ControllerStatus status() const = 0;
   // The controller's own prediction of where the vehicle goes (empty if it has none).
   virtual std::vector<PathPoint> predicted_path() const { return {}; }
+  // The trajectory it flies (null if it plans none); a new pointer for each new plan.
+  virtual std::shared_ptr<const PlannedTrajectory> planned_trajectory() const { return nullptr; }
 };
 
 }  // namespace vlrr::control

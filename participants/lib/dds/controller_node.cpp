@@ -17,6 +17,7 @@ ControllerNode::ControllerNode(const NodeContext& ctx, const ControllerNodeParam
   proposed_ = &ctx_.participant.writer<vlrr_msgs::msg::dds_::MotorCommand_PubSubType>(topics::control_proposed());
   path_ = &ctx_.participant.writer<nav_msgs::msg::dds_::Path_PubSubType>(topics::nmpc_path());
   status_ = &ctx_.participant.writer<vlrr_msgs::msg::dds_::NmpcStatus_PubSubType>(topics::nmpc_status());
+  trajectory_ = &ctx_.participant.writer<vlrr_msgs::msg::dds_::Trajectory_PubSubType>(topics::nmpc_trajectory());
   ctx_.participant.reader<nav_msgs::msg::dds_::Odometry_PubSubType>(
       topics::odom(), [this](const nav_msgs::msg::dds_::Odometry_& m, const dds::SampleMeta&) {
         const models::State x = convert::from_odometry(m);
@@ -58,6 +59,7 @@ void ControllerNode::loop() {
   double next_path = 0.0;
   RateLimiter warn(1.0);
   models::Input u_last = models::hover_input(vehicle_);
+  std::shared_ptr<const PlannedTrajectory> shared_plan;  // the last one written
   while (!stop_) {
     next += period;
     std::optional<models::State> x;
@@ -99,6 +101,11 @@ void ControllerNode::loop() {
       u = models::hover_input(vehicle_);
       ++replaced;
       if (warn.allow(now_ns)) spdlog::error("controller returned a non-finite command ({} so far): hover force sent", replaced);
+    }
+    // A new plan goes out before the first proposal that flies it.
+    if (auto plan = controller_->planned_trajectory(); plan && plan != shared_plan) {
+      shared_plan = plan;
+      trajectory_->write(convert::to_trajectory(*plan, now_ns, plan_id_));
     }
     proposed_->write(convert::to_motor_command(u, now_ns, seq++, controller_->name()));
     u_last = u;

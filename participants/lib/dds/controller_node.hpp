@@ -1,6 +1,6 @@
 // The DDS node every controller participant shares (vlrr-nmpc, vlrr-autopilot): odometry
 // and the mission plan in; the proposed MotorCommand at the control rate, the predicted
-// path and the controller status out. The control law is a control::Controller.
+// path, the controller status and (once per plan) its planned trajectory out. The control law is a control::Controller.
 //
 // Before a plan arrives the controller holds the position of the first odometry (the
 // vehicle hovers where it is). Stale odometry: the controller keeps proposing from the
@@ -24,6 +24,7 @@
 #include "vlrr_msgs/msg/MissionPlanPubSubTypes.h"
 #include "vlrr_msgs/msg/MotorCommandPubSubTypes.h"
 #include "vlrr_msgs/msg/NmpcStatusPubSubTypes.h"
+#include "vlrr_msgs/msg/TrajectoryPubSubTypes.h"
 
 namespace vlrr::control {
 
@@ -70,6 +71,7 @@ class ControllerNode {
   dds::Writer<vlrr_msgs::msg::dds_::MotorCommand_>* proposed_ = nullptr;
   dds::Writer<nav_msgs::msg::dds_::Path_>* path_ = nullptr;
   dds::Writer<vlrr_msgs::msg::dds_::NmpcStatus_>* status_ = nullptr;
+  dds::Writer<vlrr_msgs::msg::dds_::Trajectory_>* trajectory_ = nullptr;  // the controller's plan, once per plan
   std::mutex mutex_;
   std::optional<models::State> odom_;
   int64_t odom_stamp_ns_ = 0;

@@ -2,6 +2,9 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
+#include <cmath>
+
 namespace vlrr::convert {
 
 builtin_interfaces::msg::dds_::Time_ to_time(int64_t ns) {
@@ -106,6 +109,68 @@ vlrr_msgs::msg::dds_::OperatorCommand_ to_operator_command(std::uint8_t command,
   c.source(source);
   c.seq(seq);
   return c;
+}
+
+vlrr_msgs::msg::dds_::Trajectory_ to_trajectory(const control::PlannedTrajectory& t, int64_t stamp_ns,
+                                                const std::string& plan_id) {
+  vlrr_msgs::msg::dds_::Trajectory_ m;
+  m.stamp(to_time(stamp_ns));
+  m.plan_id(plan_id);
+  m.id(t.id);
+  m.status(t.ok ? vlrr_msgs::msg::Trajectory_Constants::STATUS_OK : vlrr_msgs::msg::Trajectory_Constants::STATUS_NO_PLAN);
+  m.reason(t.status);
+  m.planned_s(t.planned_s);
+  const std::size_t n = std::min({t.t_s.size(), t.x.size(), t.u.size()});
+  m.points().resize(t.ok ? n : 0);
+  for (std::size_t i = 0; i < m.points().size(); ++i) {
+    vlrr_msgs::msg::dds_::TrajectoryPoint_& p = m.points()[i];
+    const models::State& x = t.x[i];
+    p.time_from_start_s(t.t_s[i]);
+    p.position_m({x[models::kP], x[models::kP + 1], x[models::kP + 2]});
+    p.velocity_mps({x[models::kV], x[models::kV + 1], x[models::kV + 2]});
+    p.orientation({x[models::kQ], x[models::kQ + 1], x[models::kQ + 2], x[models::kQ + 3]});
+    p.angular_velocity_rps({x[models::kW], x[models::kW + 1], x[models::kW + 2]});
+    p.force_newton({t.u[i][0], t.u[i][1], t.u[i][2], t.u[i][3]});
+  }
+  return m;
+}
+
+control::PlannedTrajectory from_trajectory(const vlrr_msgs::msg::dds_::Trajectory_& m) {
+  control::PlannedTrajectory t;
+  t.id = m.id();
+  t.planned_s = m.planned_s();
+  t.status = m.reason();
+  t.ok = false;
+  if (m.status() != vlrr_msgs::msg::Trajectory_Constants::STATUS_OK) {
+    if (t.status.empty()) t.status = "status " + std::to_string(static_cast<int>(m.status()));
+    return t;
+  }
+  if (m.points().size() < 2) {
+    t.status = "fewer than 2 points";
+    return t;
+  }
+  for (std::size_t i = 0; i < m.points().size(); ++i) {
+    const auto& p = m.points()[i];
+    models::State x;
+    x << p.position_m()[0], p.position_m()[1], p.position_m()[2], p.velocity_mps()[0], p.velocity_mps()[1],
+        p.velocity_mps()[2], p.orientation()[0], p.orientation()[1], p.orientation()[2], p.orientation()[3],
+        p.angular_velocity_rps()[0], p.angular_velocity_rps()[1], p.angular_velocity_rps()[2];
+    const models::Input u(p.force_newton()[0], p.force_newton()[1], p.force_newton()[2], p.force_newton()[3]);
+    const double ts = p.time_from_start_s();
+    if (!x.allFinite() || !u.allFinite() || !std::isfinite(ts) || (i > 0 && !(ts > t.t_s.back()))) {
+      t = control::PlannedTrajectory{};
+      t.id = m.id();
+      t.ok = false;
+      t.status = "point " + std::to_string(i) + ": non-finite or not after the previous";
+      return t;
+    }
+    t.t_s.push_back(ts);
+    t.x.push_back(x);
+    t.u.push_back(u);
+  }
+  t.ok = true;
+  t.status.clear();
+  return t;
 }
 
 control::Mission to_mission(const vlrr_msgs::msg::dds_::MissionPlan_& plan, const world::ArenaBox& arena) {

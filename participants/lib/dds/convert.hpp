@@ -17,6 +17,7 @@
 #include "vlrr_msgs/msg/MissionPlan.h"
 #include "vlrr_msgs/msg/MotorCommand.h"
 #include "vlrr_msgs/msg/OperatorCommand.h"
+#include "vlrr_msgs/msg/Trajectory.h"
 
 namespace vlrr::convert {
 
@@ -38,6 +39,13 @@ models::Input from_motor_command(const vlrr_msgs::msg::dds_::MotorCommand_& m);
 // An operator's command (vlrr_msgs/OperatorCommand_Constants: HEARTBEAT, HOLD, ... DISARM).
 vlrr_msgs::msg::dds_::OperatorCommand_ to_operator_command(std::uint8_t command, int64_t stamp_ns,
                                                            const std::string& source, uint32_t seq);
+
+// A controller's planned trajectory, and back. from_trajectory: an empty, not-ok
+// trajectory (status says why) when the message is not STATUS_OK, has fewer than 2 points
+// or non-finite or non-increasing times.
+vlrr_msgs::msg::dds_::Trajectory_ to_trajectory(const control::PlannedTrajectory& t, int64_t stamp_ns,
+                                                const std::string& plan_id);
+control::PlannedTrajectory from_trajectory(const vlrr_msgs::msg::dds_::Trajectory_& m);
 
 // The plan's targets (at the plan's flight altitude) and obstacles, for a controller.
 control::Mission to_mission(const vlrr_msgs::msg::dds_::MissionPlan_& plan, const world::ArenaBox& arena);

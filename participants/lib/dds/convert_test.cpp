@@ -4,6 +4,8 @@
 
 #include <Eigen/Geometry>
 
+#include <cmath>
+
 namespace vlrr::convert {
 namespace {
 
@@ -68,4 +70,47 @@ TEST(Convert, GivenMotorCommandThenForcesRoundTrip) {
 }
 
 }  // namespace
+TEST(Convert, GivenPlannedTrajectoryThenItRoundTripsAndBadMessagesAreRefusedWithAReason) {
+  control::PlannedTrajectory t;
+  t.id = 7;
+  t.planned_s = 1.25;
+  for (int k = 0; k < 3; ++k) {
+    models::State x = models::hover_state(Eigen::Vector3d(0.1 * k, -0.2, 1.0));
+    x[models::kV] = 0.5 * k;
+    x[models::kW + 2] = 0.3;
+    t.t_s.push_back(0.01 * k);
+    t.x.push_back(x);
+    t.u.push_back(models::Input(1.0 + k, 2.0, 3.0, 4.0));
+  }
+  const auto m = convert::to_trajectory(t, 1500000000LL, "req-1");
+  EXPECT_EQ(m.plan_id(), "req-1");
+  ASSERT_EQ(m.points().size(), 3u);
+  const control::PlannedTrajectory back = convert::from_trajectory(m);
+  ASSERT_TRUE(back.ok) << back.status;
+  EXPECT_EQ(back.id, 7u);
+  EXPECT_DOUBLE_EQ(back.planned_s, 1.25);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(back.t_s[i], t.t_s[i]);
+    EXPECT_EQ(back.x[i], t.x[i]);
+    EXPECT_EQ(back.u[i], t.u[i]);
+  }
+
+  auto bad = m;
+  bad.points()[2].time_from_start_s(0.005);
+  const auto r1 = convert::from_trajectory(bad);
+  EXPECT_FALSE(r1.ok);
+  EXPECT_NE(r1.status.find("point 2"), std::string::npos) << r1.status;
+  EXPECT_TRUE(r1.t_s.empty());
+  bad = m;
+  bad.points()[1].orientation({std::nan(""), 0, 0, 0});
+  EXPECT_FALSE(convert::from_trajectory(bad).ok);
+
+  control::PlannedTrajectory none;
+  none.ok = false;
+  none.status = "target 2 inside a keep-out";
+  const auto r2 = convert::from_trajectory(convert::to_trajectory(none, 0, "req-2"));
+  EXPECT_FALSE(r2.ok);
+  EXPECT_EQ(r2.status, "target 2 inside a keep-out");
+}
+
 }  // namespace vlrr::convert

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <deque>
 #include <optional>
 #include <random>
@@ -94,6 +96,7 @@ GatedResult fly_gated(control::Controller& controller, const control::Mission& m
   std::deque<TimedCommand> proposals;
   std::optional<Timed> ctl_odom;  // newest odometry the controller has
   models::Input ctl_last = models::hover_input(vp);
+  std::shared_ptr<const control::PlannedTrajectory> monitor_plan;  // the plan the monitor has
   models::Input plant_cmd = models::hover_input(vp);
   double plant_cmd_t = 0.0;
   double last_delivery = -1.0;
@@ -131,6 +134,10 @@ GatedResult fly_gated(control::Controller& controller, const control::Mission& m
         models::Input u = controller.update(t + o.predict_ahead_s, xp);
         if (!u.allFinite()) u = models::hover_input(vp);
         ctl_last = u;
+        if (auto plan = controller.planned_trajectory(); plan != monitor_plan) {
+          monitor_plan = plan;
+          monitor.set_plan(plan ? track_plan_of(*plan, vp) : nullptr);
+        }
         const double at = t + f.proposal_latency_s + f.proposal_jitter_s * unit(rng);
         proposals.push_back({at, {t, ++seq, u}});
         ++r.proposals;
@@ -167,6 +174,12 @@ GatedResult fly_gated(control::Controller& controller, const control::Mission& m
           }
         }
         if (out.source.rfind("fallback", 0) == 0) ++r.fallback_ticks;
+        if (std::getenv("VLRR_GATED_TRACE") && (out.reasons != 0 || std::fmod(t, 0.05) < 0.001)) {
+          const MonitorStatus ms = monitor.status();
+          std::fprintf(stderr, "t %6.3f p %5.2f %5.2f %5.2f v %5.2f %5.2f %5.2f %-22s %-10s plan %.2f %.2f m %.2f m/s | %s\n", t, x[0], x[1], x[2], x[3], x[4], x[5],
+                       reason_text(out.reasons).c_str(), out.source.c_str(), ms.plan_t_s, ms.plan_error_m, ms.plan_error_mps,
+                       controller.status().text.c_str());
+        }
         if (out.state == MonitorState::kBrake && prev_state == MonitorState::kPass) {
           ++r.brake_episodes;
         }

@@ -15,6 +15,12 @@
 //   monitor    ticks on each proposal and whenever output_period_s passes without one (the
 //              node's loop); a stall (monitor_stalls_hz) stops its ticks for
 //              [stall_min_s, stall_max_s]: the vehicle flies the last command meanwhile.
+//   plan       the controller's planned trajectory (Controller::planned_trajectory) reaches
+//              the monitor as soon as the controller has a new one (SafetyMonitor::set_plan;
+//              followed only with SafetyParams::follow_plan).
+//   trace      VLRR_GATED_TRACE=1 prints, on stderr, every monitor tick that vetoes and one
+//              in 50 ms: state, reasons, the fallback's mode, where the vehicle is against
+//              the plan, the controller's status (how a bad bench row is looked into).
 //   plant      models::Plant flies the newest monitor output; like the simulator, a command
 //              older than command_timeout_s cuts the motors.
 #pragma once

@@ -142,18 +142,36 @@ void SafetyMonitor::enter(MonitorState s, double now_s) {
   state_ = s;
 }
 
-models::Input SafetyMonitor::fallback_hold(double now_s, bool brake, TickOutput& out) {
-  const bool in_fallback = fallback_.mode() == autopilot::Mode::kHold || fallback_.mode() == autopilot::Mode::kBrake;
-  if (!holding_ || !in_fallback) {
-    // Brake to a stop, then hover at the safe point of where it stopped (the rollout's
-    // recovery exactly); without a brake (WAITING), hover at the safe point of here.
-    if (brake)
+models::Input SafetyMonitor::fallback_hold(double now_s, bool brake, TickOutput& out, bool may_follow) {
+  const autopilot::Mode m = fallback_.mode();
+  const bool in_fallback = m == autopilot::Mode::kHold || m == autopilot::Mode::kBrake || m == autopilot::Mode::kTrack;
+  // Following, but off the plan's tube now (a stall flew it open loop, a gust): the
+  // straight brake, which takes back any error, not a tracker far from its reference.
+  const bool lost_plan = m == autopilot::Mode::kTrack &&
+                         (!may_follow || !std::isfinite(rules_.plan_time_near(x_est_, fallback_.track_time_s(now_s))));
+  if (!holding_ || !in_fallback || lost_plan) {
+    // Follow the plan (a veto, on the plan's tube, and following from here passes the
+    // rollout); else brake to a stop, then hover at the safe point of where it stopped (the
+    // rollout's recovery exactly); without a brake (WAITING), hover at the safe point of here.
+    // When neither passes, the plan still: it was certified, and a straight brake at speed
+    // takes the vehicle off it, where every proposal is judged by that brake again (over
+    // DDS that cascaded into hundreds of GEOFENCE vetoes).
+    const double tau = brake && may_follow ? rules_.plan_time_near(x_est_, plan_t_s_) : std::nan("");
+    bool follow = false;
+    if (std::isfinite(tau)) {
+      double c = 0.0;
+      follow = rules_.check_rollout(x_est_, u_applied_, &c, nullptr, tau) == 0 ||
+               rules_.check_rollout(x_est_, u_applied_, &c) != 0;
+    }
+    if (follow)
+      fallback_.track(rules_.plan(), tau, x_est_, now_s);
+    else if (brake)
       fallback_.brake(x_est_, rules_.brake_limits(), rules_.hold_point_fn());
     else
       fallback_.hold(rules_.safe_point(x_est_.segment<3>(kP)), x_est_, p_.fallback.hold_smoothing);
     holding_ = true;
   }
-  out.source = brake ? "fallback:brake" : "fallback:hold";
+  out.source = fallback_.mode() == autopilot::Mode::kTrack ? "fallback:follow" : brake ? "fallback:brake" : "fallback:hold";
   return fallback_.update(now_s, x_est_);
 }
 
@@ -205,7 +223,8 @@ TickOutput SafetyMonitor::tick(double now_s) {
   TickOutput out;
   const Odometry* odom = odom_ ? &*odom_ : nullptr;
   const MotorCommand* prop = proposal_ ? &*proposal_ : nullptr;
-  Decision d = rules_.evaluate(odom, prop, &path_, u_applied_, now_s);
+  Decision d = rules_.evaluate(odom, prop, &path_, u_applied_, now_s, plan_t_s_);
+  if (std::isfinite(d.plan_t_s)) plan_t_s_ = d.plan_t_s;
   if (dead_) d.reasons |= kControllerDead;
   out.reasons = d.reasons;
   const bool odom_fresh = (rules_.check_odometry(odom, now_s) & (kOdomStale | kOdomNonFinite)) == 0;
@@ -300,7 +319,7 @@ TickOutput SafetyMonitor::tick(double now_s) {
           const double hysteresis = late_only ? p_.late_hysteresis_s : p_.hysteresis_s;
           if (now_s - *safe_since_s_ < hysteresis) {
             out.reasons |= kHysteresis;
-            u = fallback_hold(now_s, true, out);
+            u = fallback_hold(now_s, true, out, true);
             break;
           }
         }
@@ -312,7 +331,7 @@ TickOutput SafetyMonitor::tick(double now_s) {
         enter(MonitorState::kBrake, now_s);
         episode_reasons_ |= d.reasons;
         safe_since_s_.reset();
-        u = fallback_hold(now_s, true, out);
+        u = fallback_hold(now_s, true, out, true);
       }
       break;
     }
@@ -338,6 +357,14 @@ TickOutput SafetyMonitor::tick(double now_s) {
   status_.reason_text = reason_text(out.reasons);
   status_.clearance_m = have_est_ ? rules_.clearance_m(x_est_.segment<3>(kP)) : std::numeric_limits<double>::infinity();
   status_.min_clearance_m = std::min(status_.min_clearance_m, status_.clearance_m);
+  if (rules_.plan() && have_est_) {
+    const Rules::PlanFix f = rules_.plan_fix(x_est_, plan_t_s_);
+    status_.plan_t_s = f.t_s;
+    status_.plan_error_m = f.dp_m;
+    status_.plan_error_mps = f.dv_mps;
+  } else {
+    status_.plan_t_s = status_.plan_error_m = status_.plan_error_mps = std::numeric_limits<double>::quiet_NaN();
+  }
   status_.odom_age_ms = 1e3 * odom_age;
   status_.proposal_age_ms = prop && std::isfinite(prop->stamp_s) ? 1e3 * (now_s - prop->stamp_s)
                                                                  : std::numeric_limits<double>::infinity();

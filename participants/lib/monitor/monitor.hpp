@@ -91,6 +91,10 @@ struct MonitorStatus {
   Counters counters;
   double odom_age_ms = std::numeric_limits<double>::infinity();
   double proposal_age_ms = std::numeric_limits<double>::infinity();
+  // Against the plan being followed (Rules::plan_fix of the estimate; NaN: none).
+  double plan_t_s = std::numeric_limits<double>::quiet_NaN();
+  double plan_error_m = std::numeric_limits<double>::quiet_NaN();
+  double plan_error_mps = std::numeric_limits<double>::quiet_NaN();
 };
 
 class SafetyMonitor {
@@ -106,6 +110,12 @@ class SafetyMonitor {
   void on_odometry(const Odometry& odom);
   void on_proposal(const MotorCommand& cmd);
   void on_predicted_path(std::vector<control::PathPoint> path) { path_ = std::move(path); }
+  // The plan the controller flies (null: none). With SafetyParams::follow_plan, the rollout
+  // and the fallback of a veto follow it while the vehicle is on its tube (Rules::set_plan).
+  void set_plan(std::shared_ptr<const autopilot::TrackPlan> plan) {
+    rules_.set_plan(std::move(plan));
+    plan_t_s_ = std::numeric_limits<double>::quiet_NaN();
+  }
   // The controller stopped (deadline missed / liveliness lost); cleared by its next proposal.
   void controller_dead(double now_s);
   // The operator's command (in force from the next tick); refused when a higher one is in
@@ -128,7 +138,9 @@ class SafetyMonitor {
  private:
   void update_estimate(double now_s);
   bool airborne(const models::State& x) const;
-  models::Input fallback_hold(double now_s, bool brake, TickOutput& out);
+  // brake: the fallback brakes (else holds where it is); may_follow: a veto's fallback,
+  // which follows the plan instead when it can (not the operator's hold).
+  models::Input fallback_hold(double now_s, bool brake, TickOutput& out, bool may_follow = false);
   models::Input blind_land(double now_s, TickOutput& out);
   void enter(MonitorState s, double now_s);
 
@@ -161,6 +173,7 @@ class SafetyMonitor {
   double blind_t_prev_ = 0.0;
   OperatorOverride op_ = OperatorOverride::kNone;
   std::optional<double> heartbeat_s_;  // the operator's last heartbeat (dead-man)
+  double plan_t_s_ = std::numeric_limits<double>::quiet_NaN();  // [s] plan time of the last followed rollout
   bool holding_ = false;  // the fallback pilot is in hold for the current episode
   std::uint32_t episode_reasons_ = 0;  // every reason vetoed in the current BRAKE episode
 };

@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <memory>
+
 namespace vlrr::safety {
 namespace {
 
@@ -268,6 +271,79 @@ TEST(Monitor, GivenOutOfOrderOdometryWhenReceivedThenTheNewestIsKept) {
   m.on_odometry(odom_at(0.5, {5, 5, 1}));  // late, older
   m.on_proposal(cmd_at(1.0, 1));
   EXPECT_EQ(m.tick(1.0).state, MonitorState::kPass);
+}
+
+// A plan along +x, 1.5 m in 2 s rest to rest (x = 1.5 (3s² - 2s³), s = t / 2), at 1 m.
+std::shared_ptr<const autopilot::TrackPlan> straight_plan() {
+  std::vector<autopilot::TrackPoint> pts;
+  for (int k = 0; k <= 200; ++k) {
+    const double t = k * 0.01, s = t / 2.0;
+    autopilot::TrackPoint q;
+    q.t_s = t;
+    q.p_W = Eigen::Vector3d(1.5 * (3 * s * s - 2 * s * s * s), 0, 1);
+    q.v_W = Eigen::Vector3d(1.5 * (6 * s - 6 * s * s) / 2.0, 0, 0);
+    q.a_W = Eigen::Vector3d(1.5 * (6 - 12 * s) / 4.0, 0, 0);
+    q.u_N = models::hover_input(kVp);
+    pts.push_back(q);
+  }
+  return std::make_shared<const autopilot::TrackPlan>(std::move(pts));
+}
+
+// On the plan at plan time 1 s (x 0.75, 1.125 m/s), a non-finite proposal: vetoed.
+TickOutput veto_on_plan(SafetyMonitor& m, const Eigen::Vector3d& offset = Eigen::Vector3d::Zero()) {
+  const auto plan = straight_plan();
+  m.set_plan(plan);
+  const autopilot::TrackPoint q = plan->at(1.0);
+  m.on_odometry(odom_at(0.0, q.p_W + offset, q.v_W.x()));
+  m.on_proposal(cmd_at(0.0, 1));
+  m.tick(0.0);
+  m.on_odometry(odom_at(0.01, plan->at(1.01).p_W + offset, plan->at(1.01).v_W.x()));
+  m.on_proposal(cmd_at(0.01, 2, models::Input::Constant(std::nan(""))));
+  return m.tick(0.01);
+}
+
+TEST(Monitor, GivenAPlanWhenAProposalIsVetoedOnItThenTheFallbackFollowsThePlan) {
+  SafetyMonitor m(SafetyParams{}, kVp);
+  const TickOutput out = veto_on_plan(m);
+  EXPECT_FALSE(out.from_proposal);
+  EXPECT_TRUE(out.reasons & kProposalNonFinite);
+  EXPECT_EQ(out.source, "fallback:follow");
+  EXPECT_NEAR(m.status().plan_t_s, 1.01, 0.011);
+  EXPECT_LT(m.status().plan_error_m, 0.01);
+}
+
+TEST(Monitor, GivenAPlanWhenOffItsTubeThenTheFallbackBrakesStraight) {
+  SafetyMonitor m(SafetyParams{}, kVp);
+  const TickOutput out = veto_on_plan(m, Eigen::Vector3d(0, 0.5, 0));
+  EXPECT_EQ(out.source, "fallback:brake");
+  EXPECT_NEAR(m.status().plan_error_m, 0.5, 0.01);
+}
+
+TEST(Monitor, GivenFollowPlanOffThenTheFallbackBrakesStraight) {
+  SafetyParams p;
+  p.follow_plan = false;
+  SafetyMonitor m(p, kVp);
+  EXPECT_EQ(veto_on_plan(m).source, "fallback:brake");
+  EXPECT_TRUE(std::isnan(m.status().plan_t_s));
+}
+
+TEST(Monitor, GivenAPlanWhenTheOperatorHoldsThenTheFallbackBrakesInsteadOfFollowing) {
+  SafetyMonitor m(SafetyParams{}, kVp);
+  veto_on_plan(m);
+  ASSERT_TRUE(m.operator_command(1 /* HOLD */, 0.02).accepted);
+  m.on_odometry(odom_at(0.02, straight_plan()->at(1.02).p_W, straight_plan()->at(1.02).v_W.x()));
+  m.on_proposal(cmd_at(0.02, 3));
+  const TickOutput out = m.tick(0.02);
+  EXPECT_TRUE(out.reasons & kOperatorHold);
+  EXPECT_EQ(out.source, "fallback:brake");
+}
+
+TEST(Monitor, GivenFollowingWhenTheVehicleLeavesTheTubeThenTheFallbackBrakes) {
+  SafetyMonitor m(SafetyParams{}, kVp);
+  ASSERT_EQ(veto_on_plan(m).source, "fallback:follow");
+  m.on_odometry(odom_at(0.02, straight_plan()->at(1.02).p_W + Eigen::Vector3d(0, 0.6, 0), 1.0));
+  m.on_proposal(cmd_at(0.02, 3, models::Input::Constant(std::nan(""))));
+  EXPECT_EQ(m.tick(0.02).source, "fallback:brake");
 }
 
 }  // namespace

@@ -68,6 +68,7 @@ void NmpcController::set_mission(const control::Mission& mission, const models::
   status_.text = "mission set";
   mission_ = mission;
   planned_ = planner::PlanResult{};
+  shared_plan_.reset();
   hold_only_ = false;
   replans_ = 0;
   ++plan_generation_;  // a plan still in flight is for the old mission
@@ -88,6 +89,7 @@ bool NmpcController::plan_trajectory(double t_s, const models::State& x) {
   planner::Certifier judge;
   if (params_.reference.certify) {
     safety::SafetyParams sp;  // the monitor's defaults, the mission's arena as its geofence
+    sp.follow_plan = params_.reference.certify_follow;
     sp.set_geofence(mission_.arena);
     judge = safety::plan_certifier(sp, vehicle_, mission_.obstacles, pp.certify_tracking_margin_m);
   }
@@ -178,7 +180,19 @@ bool NmpcController::swap_in_full(planner::PlanResult& result, const models::Sta
   tau_s_ = tau;
   last_t_s_ = last;
   hold_only_ = false;
+  share_plan();
   return true;
+}
+
+void NmpcController::share_plan() {
+  auto t = std::make_shared<control::PlannedTrajectory>();
+  if (planned_.ok()) *t = safety::sampled_trajectory(planned_.full);
+  t->id = ++plan_ids_;
+  t->ok = planned_.ok() && !t->t_s.empty();
+  if (!planned_.ok())
+    t->status = std::string(planner::plan_status_text(planned_.status)) + ": " + planned_.reason;
+  t->planned_s = planned_.planned_s;
+  shared_plan_ = std::move(t);
 }
 
 void NmpcController::use_plan(planner::PlanResult result, double t_req_s, const models::State& x_req) {
@@ -187,6 +201,7 @@ void NmpcController::use_plan(planner::PlanResult result, double t_req_s, const 
   tau_s_ = 0.0;
   last_t_s_ = t_req_s;
   hold_only_ = !planned_.ok();
+  share_plan();
   if (hold_only_) {
     hold_W_ = x_req.segment<3>(kP);
     hold_text_ = std::string("mission cannot be flown: ") + planner::plan_status_text(planned_.status) + ": " +

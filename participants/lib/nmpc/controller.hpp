@@ -33,6 +33,7 @@ class NmpcController : public control::Controller {
   const control::TargetSequencer& sequencer() const override { return sequencer_; }
   control::ControllerStatus status() const override { return status_; }
   std::vector<control::PathPoint> predicted_path() const override { return path_; }
+  std::shared_ptr<const control::PlannedTrajectory> planned_trajectory() const override { return shared_plan_; }
 
   const NmpcParams& params() const { return params_; }
   const OcpSolver& solver() const { return *solver_; }
@@ -57,6 +58,7 @@ class NmpcController : public control::Controller {
   bool swap_in_full(planner::PlanResult& result, const models::State& x);
   void trajectory_reference(double t_s, const models::State& x);
   void hold_reference();  // every node at hold_W_, no trajectory terms
+  void share_plan();      // shared_plan_ from planned_ (a new id)
   models::Input fallback(double t_s, const std::string& why);
   models::Input safety_net(const models::Input& u);
   void update_path();
@@ -82,6 +84,8 @@ class NmpcController : public control::Controller {
   bool hold_only_ = false;     // the mission cannot be flown: hover where it was set
   std::string hold_text_;      // ... and why (in every status while holding)
   int replans_ = 0;
+  std::shared_ptr<const control::PlannedTrajectory> shared_plan_;  // planned_, sampled every 10 ms
+  std::uint32_t plan_ids_ = 0;
   // plan_async: at most one plan in flight, asked for at plan_t_req_s_ from plan_x_req_;
   // a result for an earlier mission (generation) is dropped.
   std::future<planner::PlanResult> plan_future_;

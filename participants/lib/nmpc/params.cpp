@@ -67,9 +67,9 @@ NmpcParams default_preset() {
   return p;
 }
 
-// Trajectory tracking: the planner's time-optimal trajectory (thrust margin 0.85, keep-out
-// margin 0.15 m beyond the NMPC's 0.12 and the monitor's 0.05, a brake leg to rest,
-// stoppable and certified by the monitor's rule) tracked
+// Trajectory tracking: the planner's time-optimal trajectory (thrust margin 0.8 and a motor
+// floor of 0.2, keep-out margin 0.15 m beyond the NMPC's 0.12 and the monitor's 0.05, a
+// brake leg to rest, certified by the rule of a monitor that follows it) tracked
 // in states and inputs; no obstacle penalty (the keep-outs are hard constraints already).
 NmpcParams fast_preset() {
   NmpcParams p = default_preset();
@@ -82,16 +82,21 @@ NmpcParams fast_preset() {
   p.ocp.r_input = 0.05;
   p.ocp.terminal_factor = 2.0;
   p.ocp.obstacle_gain = 0.0;
-  p.planner.keep_out_margin_m = 0.15;
+  p.planner.keep_out_margin_m = 0.20;  // 0.15 beyond the monitor's: perception error (up to 0.1 m in scene 1) and tracking at 7 m/s (0.15 grazed an obstacle over DDS; 0.25 misses a target of scene 2 and replans: 5.4 s)
   p.planner.pass_tolerance_m = 0.05;  // tracking error up to 0.10 m still passes within the 0.15 m acceptance
   // (0.10 here missed targets in scenes 1 and 2, and replanned; but 0.05 makes the planner
   // fragile: 1 of 3 random scenes found no plan within 20 s, issue 18's note)
-  // Stoppable (the monitor's brake, world::BrakeModel, stops inside the fence from every
-  // node, 0.15 m short of it: room for the tracking error at speed) and certified by the
-  // monitor's own rule before it is flown (0.05 m of stop margin drew 37 vetoes on scene 2
-  // from a certified plan: the vehicle ran 0.1 m off it towards the fence at 4.4 m/s).
-  p.planner.stoppable = true;
-  p.planner.stop_margin_m = 0.15;
+  // Certified by the monitor's own rule before it is flown, as a monitor that follows the
+  // plan judges (safety.follow_plan: its fallback tracks the plan to its end at rest rather
+  // than braking straight), so no stopping constraint on every node (stoppable: scene 2
+  // flew 4.19 s with it, 2.59 s without). For that tracker to have authority left, the plan
+  // keeps a motor floor (20 % of the maximum), a ceiling of 80 % and roll/pitch rates below
+  // 5 rad/s: with the motors at 0 and 8 rad/s the tracker strayed 0.9 m from a plan.
+  p.planner.stoppable = false;
+  p.planner.motor_floor = 0.2;
+  p.planner.thrust_margin = 0.8;
+  p.planner.rate_max_rps = 5.0;
+  p.reference.certify_follow = true;
   p.reference.certify = true;
   return p;
 }

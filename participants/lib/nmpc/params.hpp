@@ -207,6 +207,10 @@ struct ReferenceParams {
   // its default settings and the mission's arena as the geofence) certifies the plan at
   // every 10 ms (planner certify_* rounds); a plan it still refuses is flown all the same.
   bool certify = false;
+  // certify as a monitor that follows the plan judges (SafetyParams::follow_plan): its
+  // fallback tracks the plan to its end instead of braking straight. True only if the
+  // monitor flying the vehicle gets the plan (/vlrr/nmpc/trajectory) and follows it.
+  bool certify_follow = false;
   // trajectory: plan on a worker thread and keep flying (the last trajectory, or a hover
   // where the plan was asked for) until it is ready: what a real-time node must do (the
   // DDS node sets it; a lockstep flight plans synchronously, so it is deterministic).
@@ -239,6 +243,7 @@ struct ReferenceParams {
     v("replan_distance_m", replan_distance_m, greater_than(0.0));
     v("retime", retime);
     v("certify", certify);
+    v("certify_follow", certify_follow);
     v("plan_async", plan_async);
     v("plan_nice", plan_nice, in_range(0, 19));
     v("point_mass_first", point_mass_first);

@@ -165,6 +165,7 @@ PlannerParams physical_limit_params(PlannerParams base) {
   base.tilt_max_deg = 89.0;
   base.rate_max_rps = 50.0;
   base.yaw_rate_max_rps = 50.0;
+  base.motor_floor = 0.0;
   return base;
 }
 
@@ -288,7 +289,9 @@ Trajectory plan_full(const Problem& p, const std::vector<int>& order, const Traj
     s.fence_extra_m = margins->fence_m;
   }
   let_out_start(s, p);
-  const auto model = detail::quadrotor_model(vp, pp.thrust_margin, pp.tilt_max_deg, pp.rate_max_rps,
+  models::VehicleParams vp_floor = vp;  // the motor floor: authority left for a tracker's feedback
+  vp_floor.motor_force_min_N = std::max(vp.motor_force_min_N, pp.motor_floor * vp.motor_force_max_N);
+  const auto model = detail::quadrotor_model(vp_floor, pp.thrust_margin, pp.tilt_max_deg, pp.rate_max_rps,
                                              pp.yaw_rate_max_rps, pp.velocity_max_mps);
   s.x0 = p.start;
   s.T_guess = warm.leg_s;

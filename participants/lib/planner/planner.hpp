@@ -19,7 +19,7 @@
 //        the arena box shrunk by the vehicle radius + arena_margin_m, z >= min_altitude_m,
 //        the tilt cone q_x² + q_y² <= sin²(tilt/2) (no per-axis bound besides: it would
 //        be active with the cone along an axis, a degenerate pair), body rates, |v| per axis,
-//        motor forces in [min, thrust_margin·max];
+//        motor forces in [max(min, motor_floor·max), thrust_margin·max];
 //   optionally (stoppable) p_xy + v_xy·(lead + |v_xy|/(2a)) inside the arena less the vehicle
 //   radius and stop_margin_m on every node (the monitor's brake, world::BrakeModel);
 //   optionally (brake_to_stop) a last leg after the last target ending at rest, level, inside
@@ -56,6 +56,10 @@ struct PlannerParams {
   int point_mass_nodes_per_leg = 10;  // intervals per leg of the point-mass solve (exact
                                       // discretisation; resampled to nodes_per_leg)
   double thrust_margin = 0.85;     // [-] motor forces <= this · motor_force_max_N (1: the physical limit)
+  // [-] full model: motor forces >= this · motor_force_max_N (0: the vehicle's minimum). A
+  // floor (and a ceiling below 1) leaves torque both ways for a tracker's feedback: a
+  // time-optimal plan with motors at 0 has none to correct a roll error with.
+  double motor_floor = 0.0;
   double keep_out_margin_m = 0.10; // [m] beyond obstacle radius + vehicle radius
   double arena_margin_m = 0.05;    // [m] beyond the vehicle radius inside the arena box
   double pass_tolerance_m = 0.10;  // [m] a target is passed within this (inside the acceptance radius)
@@ -105,6 +109,7 @@ struct PlannerParams {
     v("nodes_per_leg", nodes_per_leg, in_range(4, 400));
     v("point_mass_nodes_per_leg", point_mass_nodes_per_leg, in_range(2, 400));
     v("thrust_margin", thrust_margin, in_range(0.3, 1.0));
+    v("motor_floor", motor_floor, in_range(0.0, 0.5));
     v("keep_out_margin_m", keep_out_margin_m, at_least(0.0));
     v("arena_margin_m", arena_margin_m, at_least(0.0));
     v("pass_tolerance_m", pass_tolerance_m, greater_than(0.0));

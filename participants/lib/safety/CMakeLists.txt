@@ -15,3 +15,11 @@ vlrr_add_test(test_safety_rules
 vlrr_add_library(vlrr_plan_certifier
   SOURCES plan_certifier.cpp
   DEPS vlrr_safety_rules vlrr_planner)
+
+vlrr_add_test(test_plan_follow
+  SOURCES plan_follow_test.cpp
+  DEPS vlrr_plan_certifier vlrr_planner vlrr_scene
+  TIMEOUT 300)
+if(TARGET test_plan_follow)
+  target_compile_definitions(test_plan_follow PRIVATE VLRR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -51,6 +51,17 @@ struct SafetyParams {
   bool rollout_recovery = true;
   double rollout_dt_s = 0.01;      // [s] RK4 step of the rollout, and the fallback's control period in it (100 Hz,
                                    //     as the monitor ticks); segments between steps are checked
+  // Following the plan: with a plan (the NMPC's certified trajectory, Rules::set_plan), the
+  // fallback of the rollout, and of a veto, tracks the plan from the nearest point on it to
+  // its end at rest (Pilot::track) instead of braking straight, when the vehicle is within
+  // follow_tube_m and follow_tube_mps of that point. So a corner flown at speed near the
+  // fence needs room for the plan's own turn, not for a straight stop. The monitor gets the
+  // plan on /vlrr/nmpc/trajectory (controllers that plan none: the straight brake alone).
+  bool follow_plan = true;
+  double follow_tube_m = 0.30;     // [m] position error to the plan's nearest point
+  double follow_tube_mps = 1.0;    // [m/s] velocity error there
+  double follow_tail_s = 0.5;      // [s] the rollout goes on this long after the plan's end (the hover)
+  double follow_horizon_max_s = 8.0;  // [s] longest rollout of a followed plan
   double keep_out_margin_m = 0.05;  // [m] keep-out = obstacle radius + vehicle radius + this, below top + this
   bool check_predicted_path = true;  // the controller's own prediction must stay clear too
   std::array<double, 3> geofence_min_m{-2.5, -2.5, 0.0};  // [m] world; the vehicle's disc stays inside horizontally
@@ -101,6 +112,11 @@ struct SafetyParams {
     v("rollout_hold_s", rollout_hold_s, at_least(0.0));
     v("rollout_recovery", rollout_recovery);
     v("rollout_dt_s", rollout_dt_s, greater_than(0.0));
+    v("follow_plan", follow_plan);
+    v("follow_tube_m", follow_tube_m, greater_than(0.0));
+    v("follow_tube_mps", follow_tube_mps, greater_than(0.0));
+    v("follow_tail_s", follow_tail_s, at_least(0.0));
+    v("follow_horizon_max_s", follow_horizon_max_s, greater_than(0.0));
     v("keep_out_margin_m", keep_out_margin_m, at_least(0.0));
     v("check_predicted_path", check_predicted_path);
     v("geofence_min_m", geofence_min_m);

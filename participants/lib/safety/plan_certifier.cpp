@@ -1,5 +1,8 @@
 #include "participants/lib/safety/plan_certifier.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 namespace vlrr::safety {
 
 std::vector<planner::Refusal> planner_refusals(const PathCertification& c) {
@@ -17,7 +20,29 @@ std::vector<planner::Refusal> planner_refusals(const PathCertification& c) {
   return out;
 }
 
-PathCertification certify_trajectory(const Rules& rules, const planner::Trajectory& t, double dt_s) {
+control::PlannedTrajectory sampled_trajectory(const planner::Trajectory& t, double dt_s) {
+  control::PlannedTrajectory out;
+  if (t.empty() || !(dt_s > 0)) return out;
+  const double end = t.duration_s();
+  const int n = static_cast<int>(std::ceil(end / dt_s - 1e-9));
+  for (int k = 0; k <= n; ++k) {
+    const double s = std::min(k * dt_s, end);
+    if (!out.t_s.empty() && !(s > out.t_s.back())) break;
+    out.t_s.push_back(s);
+    out.x.push_back(t.state_at(s));
+    out.u.push_back(t.input_at(s));
+  }
+  return out;
+}
+
+std::shared_ptr<const autopilot::TrackPlan> track_plan_of(const planner::Trajectory& t, const models::VehicleParams& vp,
+                                                          double dt_s) {
+  return track_plan_of(sampled_trajectory(t, dt_s), vp);
+}
+
+PathCertification certify_trajectory(const Rules& rules_in, const planner::Trajectory& t, double dt_s) {
+  Rules rules = rules_in;
+  if (rules.params().follow_plan) rules.set_plan(track_plan_of(t, rules.vehicle()));
   return certify_plan(rules, [&t](double s) { return std::make_pair(t.state_at(s), t.input_at(s)); }, t.duration_s(),
                       dt_s);
 }

@@ -16,6 +16,14 @@ namespace vlrr::safety {
 // reason counts as both).
 std::vector<planner::Refusal> planner_refusals(const PathCertification& c);
 
+// A planner's trajectory sampled every dt_s and at its end (state_at, input_at), as a
+// controller publishes it (ok, planned_s and id left to the caller).
+control::PlannedTrajectory sampled_trajectory(const planner::Trajectory& t, double dt_s = 0.01);
+// ... and as the fallback tracks it (track_plan_of of the sampled trajectory).
+std::shared_ptr<const autopilot::TrackPlan> track_plan_of(const planner::Trajectory& t, const models::VehicleParams& vp,
+                                                          double dt_s = 0.01);
+
+// certify_plan of t, the rules' plan set to t itself (when they follow plans).
 PathCertification certify_trajectory(const Rules& rules, const planner::Trajectory& t, double dt_s = 0.01);
 
 // A Certifier holding its own copy of the rules. `tracking_margin_m` is added to the

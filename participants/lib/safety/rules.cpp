@@ -89,8 +89,38 @@ std::uint32_t Rules::check_proposal(const MotorCommand* cmd, double now_s) const
   return r;
 }
 
+Rules::PlanFix Rules::plan_fix(const models::State& x, double hint_s) const {
+  PlanFix f;
+  if (!p_.follow_plan || !plan_ || plan_->empty() || !state_valid(x)) return f;
+  const Eigen::Vector3d p = x.segment<3>(kP), v = x.segment<3>(kV);
+  auto fix_at = [&](double t) {
+    const autopilot::TrackPoint q = plan_->at(t);
+    PlanFix g;
+    g.t_s = t;
+    g.dp_m = (q.p_W - p).norm();
+    g.dv_mps = (q.v_W - v).norm();
+    g.on_tube = g.dp_m <= p_.follow_tube_m && g.dv_mps <= p_.follow_tube_mps;
+    return g;
+  };
+  if (std::isfinite(hint_s)) {
+    f = fix_at(plan_->nearest_s(p, v, hint_s - 0.25, hint_s + 1.5));
+    if (f.on_tube) return f;
+  }
+  return fix_at(plan_->nearest_s(p, v, plan_->start_s(), plan_->end_s()));
+}
+
+double Rules::plan_time_near(const models::State& x, double hint_s) const {
+  const PlanFix f = plan_fix(x, hint_s);
+  return f.on_tube ? f.t_s : std::numeric_limits<double>::quiet_NaN();
+}
+
 std::uint32_t Rules::check_rollout(const models::State& x0, const models::Input& u, double* min_clearance,
-                                   std::vector<models::State>* traj) const {
+                                   std::vector<models::State>* traj, double follow_from_s) const {
+  const bool follow = p_.rollout_recovery && std::isfinite(follow_from_s) && plan_ && !plan_->empty();
+  double horizon = p_.rollout_horizon_s;
+  if (follow)
+    horizon = std::clamp(plan_->end_s() - follow_from_s + p_.follow_tail_s, horizon,
+                         std::max(horizon, p_.follow_horizon_max_s));
   std::uint32_t r = 0;
   models::State x = x0;
   Eigen::Vector3d p_prev = x.segment<3>(kP);
@@ -98,9 +128,9 @@ std::uint32_t Rules::check_rollout(const models::State& x0, const models::Input&
   if (in_keep_out(p_prev)) r |= kKeepOut;
   if (!in_geofence(p_prev, x[kV + 2])) r |= kGeofence;
   if (traj) traj->assign(1, x);
-  const int n = std::max(0, static_cast<int>(std::ceil(p_.rollout_horizon_s / p_.rollout_dt_s - 1e-9)));
-  const double dt = n > 0 ? p_.rollout_horizon_s / n : 0.0;
-  const double hold = p_.rollout_recovery ? std::min(p_.rollout_hold_s, p_.rollout_horizon_s) : p_.rollout_horizon_s;
+  const int n = std::max(0, static_cast<int>(std::ceil(horizon / p_.rollout_dt_s - 1e-9)));
+  const double dt = n > 0 ? horizon / n : 0.0;
+  const double hold = p_.rollout_recovery ? std::min(p_.rollout_hold_s, horizon) : horizon;
   std::optional<autopilot::Pilot> recovery;  // the fallback, started where the hold ends
   for (int k = 0; k < n; ++k) {
     const double t = k * dt;
@@ -108,7 +138,10 @@ std::uint32_t Rules::check_rollout(const models::State& x0, const models::Input&
     if (t >= hold - 1e-9) {
       if (!recovery) {
         recovery.emplace(p_.fallback, vp_);
-        recovery->brake(x, brake_limits(), hold_point_fn());
+        if (follow)
+          recovery->track(plan_, follow_from_s + t, x, t);
+        else
+          recovery->brake(x, brake_limits(), hold_point_fn());
       }
       uk = recovery->update(t, x);
     }
@@ -127,6 +160,24 @@ std::uint32_t Rules::check_rollout(const models::State& x0, const models::Input&
   }
   if (min_clearance) *min_clearance = cmin;
   return r;
+}
+
+std::uint32_t Rules::check_fallbacks(const models::State& x, const models::Input& u, double plan_t_s,
+                                     double* min_clearance_m, bool* followed) const {
+  if (followed) *followed = false;
+  double cf = std::numeric_limits<double>::infinity();
+  const bool can_follow = std::isfinite(plan_t_s) && plan_ && !plan_->empty();
+  const std::uint32_t rf = can_follow ? check_rollout(x, u, &cf, nullptr, plan_t_s) : 0u;
+  if (can_follow && rf == 0) {
+    if (followed) *followed = true;
+    if (min_clearance_m) *min_clearance_m = cf;
+    return 0;
+  }
+  double cb = std::numeric_limits<double>::infinity();
+  const std::uint32_t rb = check_rollout(x, u, &cb);
+  // Both failed: the plan's reasons (it was the first choice), the brake's without a plan.
+  if (min_clearance_m) *min_clearance_m = can_follow && rb != 0 ? cf : cb;
+  return can_follow && rb != 0 ? rf : rb;
 }
 
 std::uint32_t Rules::check_path(const std::vector<control::PathPoint>& path) const {
@@ -149,7 +200,7 @@ models::State Rules::propagate(const Odometry& odom, const models::Input& u, dou
 
 Decision Rules::evaluate(const Odometry* odom, const MotorCommand* proposal,
                          const std::vector<control::PathPoint>* path, const models::Input& u_applied,
-                         double now_s) const {
+                         double now_s, double plan_hint_s) const {
   Decision d;
   d.reasons |= check_odometry(odom, now_s);
   d.reasons |= check_proposal(proposal, now_s);
@@ -160,7 +211,10 @@ Decision Rules::evaluate(const Odometry* odom, const MotorCommand* proposal,
   const models::State x0 = propagate(*odom, u_applied, now_s);
   d.clearance_m = clearance_m(x0.segment<3>(kP));
   if (!(d.reasons & (kProposalNonFinite | kProposalStale)) && proposal) {
-    d.reasons |= check_rollout(x0, proposal->u_N, &d.rollout_min_clearance_m);
+    const double tau = plan_time_near(x0, plan_hint_s);
+    bool followed = false;
+    d.reasons |= check_fallbacks(x0, proposal->u_N, tau, &d.rollout_min_clearance_m, &followed);
+    if (followed) d.plan_t_s = tau;
   }
   if (p_.check_predicted_path && path && !path->empty()) d.reasons |= check_path(*path);
   return d;
@@ -174,7 +228,8 @@ PathCertification certify_plan(const Rules& rules, const PlanSample& at, double 
     const double t = k * dt_s;
     const auto [x, u] = at(t);
     double cmin = std::numeric_limits<double>::infinity();
-    const std::uint32_t r = rules.check_rollout(x, u, &cmin);
+    const std::uint32_t r =
+        rules.check_fallbacks(x, u, rules.params().follow_plan ? t : std::numeric_limits<double>::quiet_NaN(), &cmin);
     ++c.samples;
     c.min_rollout_clearance_m = std::min(c.min_rollout_clearance_m, cmin);
     if (r == 0) {
@@ -195,6 +250,26 @@ PathCertification certify_plan(const Rules& rules, const PlanSample& at, double 
     }
   }
   return c;
+}
+
+std::shared_ptr<const autopilot::TrackPlan> track_plan_of(const control::PlannedTrajectory& t,
+                                                          const models::VehicleParams& vp) {
+  const std::size_t n = t.t_s.size();
+  if (!t.ok || n < 2 || t.x.size() != n || t.u.size() != n) return std::make_shared<autopilot::TrackPlan>();
+  std::vector<autopilot::TrackPoint> pts(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const models::State& x = t.x[i];
+    autopilot::TrackPoint& q = pts[i];
+    q.t_s = t.t_s[i];
+    q.p_W = x.segment<3>(kP);
+    q.v_W = x.segment<3>(kV);
+    q.a_W = models::dynamics(vp, x, t.u[i]).segment<3>(kV);
+    q.q_WB = x.segment<4>(kQ).normalized();
+    q.yaw_rad = autopilot::yaw_of(q.q_WB);
+    q.w_B = x.segment<3>(models::kW);
+    q.u_N = t.u[i];
+  }
+  return std::make_shared<autopilot::TrackPlan>(std::move(pts));  // empty if any is not finite
 }
 
 Eigen::Vector3d Rules::safe_point(const Eigen::Vector3d& p_in) const {
