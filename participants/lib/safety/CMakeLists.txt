@@ -23,3 +23,9 @@ vlrr_add_test(test_plan_follow
 if(TARGET test_plan_follow)
   target_compile_definitions(test_plan_follow PRIVATE VLRR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+# What following the plan costs the monitor per tick (build/bin/bench-safety).
+vlrr_add_benchmark(safety SOURCES safety_bench.cpp DEPS vlrr_plan_certifier vlrr_planner vlrr_scene)
+if(TARGET bench-safety)
+  target_compile_definitions(bench-safety PRIVATE VLRR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
