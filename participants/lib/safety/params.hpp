@@ -59,7 +59,7 @@ struct SafetyParams {
   // plan on /vlrr/nmpc/trajectory (controllers that plan none: the straight brake alone).
   bool follow_plan = true;
   double follow_tube_m = 0.30;     // [m] position error to the plan's nearest point
-  double follow_tube_mps = 1.0;    // [m/s] velocity error there
+  double follow_tube_mps = 1.5;    // [m/s] velocity error there (1.0 dropped an NMPC 1.04 m/s off at 6 m/s to the straight brake: GEOFENCE)
   double follow_tail_s = 0.5;      // [s] the rollout goes on this long after the plan's end (the hover)
   double follow_horizon_max_s = 8.0;  // [s] longest rollout of a followed plan
   double keep_out_margin_m = 0.05;  // [m] keep-out = obstacle radius + vehicle radius + this, below top + this
