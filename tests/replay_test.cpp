@@ -25,6 +25,7 @@
 #include "participants/lib/bag/reader.hpp"
 #include "participants/lib/bag/writer.hpp"
 #include "participants/lib/dds/dds.hpp"
+#include "participants/lib/base/idl_schema.hpp"
 #include "participants/lib/base/topics.hpp"
 #include "tests/support/process.hpp"
 #include "tests/support/dds_options.hpp"
@@ -363,13 +364,23 @@ TEST(Replay, GivenMocapDropoutsWhenReplayedIntoMonitorThenBrakesRecoversAndLands
   odom.open({"/vlrr/odom"});
   bag::BagMessage m;
   int64_t first = 0, last = 0;
+  std::vector<std::pair<int64_t, int64_t>> stamps;  // (bag time, header stamp) of each odometry sample
   for (bool any = false; odom.next(m); any = true) {
     if (!any) first = m.timestamp_ns;
     last = m.timestamp_ns;
+    const YAML::Node o = idl::Schema::builtin().decode("nav_msgs::msg::dds_::Odometry_", m.data.data(), m.data.size());
+    stamps.emplace_back(m.timestamp_ns, o["header"]["stamp"]["sec"].as<int64_t>() * kSec +
+                                            o["header"]["stamp"]["nanosec"].as<int64_t>());
   }
   ASSERT_GT(last - first, 3 * kSec) << "the recorded flight is too short";
   const int64_t short_from = first + (last - first) * 3 / 10, short_to = short_from + 3 * kSec / 10;
   const int64_t long_from = last - 16 * kSec / 10;
+  // The monitor counts the loss from the stamp of the last odometry it had, which on a loaded
+  // machine the recorder heard up to a few hundred ms after it was stamped (measured: 0.33 s):
+  // the landing is due odom_lost_land_s after that stamp, not after the cut in bag time.
+  int64_t last_kept_stamp = first;
+  for (const auto& [t, stamp] : stamps)
+    if (t < long_from) last_kept_stamp = stamp;
   const std::string cut = r.root + "/dropout";
   fs::remove_all(cut);
   copy_without(r.bag, cut, "/vlrr/odom", {{short_from, short_to}, {long_from, last + kSec}});
@@ -386,7 +397,7 @@ TEST(Replay, GivenMocapDropoutsWhenReplayedIntoMonitorThenBrakesRecoversAndLands
       stale_in_short = true;
     if (t > short_to && t < long_from && s.state() == SafetyConst::STATE_PASS) pass_after_short = true;
     const bool landing = s.state() == SafetyConst::STATE_LAND || s.state() == SafetyConst::STATE_LANDED;
-    if (landing && t < long_from + 9 * kSec / 10) land_too_early = true;
+    if (landing && t < last_kept_stamp + 9 * kSec / 10) land_too_early = true;
     if (landing && t >= long_from + kSec) landed = true;
   }
   EXPECT_TRUE(stale_in_short) << "no BRAKE with ODOM_STALE during the short dropout";
