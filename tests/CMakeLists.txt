@@ -59,6 +59,7 @@ if(TARGET vlrr-nmpc AND TARGET vlrr-safety-monitor)
 endif()
 vlrr_add_test(test_bag_process SOURCES bag_test.cpp DEPS vlrr_bag vlrr_dds vlrr_test_support nlohmann_json::nlohmann_json TIMEOUT 120)
 add_dependencies(test_bag_process vlrr)
+target_compile_definitions(test_bag_process PRIVATE VLRR_NODE="${VLRR_NODE}")  # tests/npm/mcap_check.mjs
 
 # Interop with other DDS vendors and ROS 2 tools (Cyclone DDS peer; wire capture; ROS 2 graph).
 add_subdirectory(cyclone_peer)

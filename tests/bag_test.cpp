@@ -19,6 +19,10 @@
 #include "tests/support/process.hpp"
 #include "tests/support/dds_options.hpp"
 
+#ifndef VLRR_NODE
+#define VLRR_NODE "/usr/bin/node"
+#endif
+
 namespace vlrr {
 namespace {
 
@@ -50,21 +54,58 @@ class TempDir {
   std::string root_;
 };
 
-// `vlrr bag record --all -o dir`, up once its bag file exists (its DDS participant follows).
-std::unique_ptr<Process> start_recorder(const std::string& dir) {
-  auto p = std::make_unique<Process>(std::vector<std::string>{"vlrr", "bag", "record", "--all", "-o", dir, "--qos",
-                                                              local_qos()},
-                                     test_env());
+// `vlrr bag record --all -o dir [extra...]`, up once its bag file exists (its DDS participant
+// follows); `extension` the storage's (.db3, .mcap).
+std::unique_ptr<Process> start_recorder(const std::string& dir, const std::vector<std::string>& extra = {},
+                                        const std::string& extension = ".db3") {
+  std::vector<std::string> argv{"vlrr", "bag", "record", "--all", "-o", dir, "--qos", local_qos()};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  auto p = std::make_unique<Process>(argv, test_env());
   const std::string stem = fs::path(dir).filename().string();
-  EXPECT_TRUE(testing::eventually([&] { return fs::exists(dir + "/" + stem + "_0.db3") || !p->running(); }, 20.0))
+  EXPECT_TRUE(testing::eventually([&] { return fs::exists(dir + "/" + stem + "_0" + extension) || !p->running(); }, 20.0))
       << p->err();
   return p;
+}
+
+// `vlrr bag info --json` of a bag, written to `json_path`; the parsed object.
+nlohmann::json bag_info(const std::string& dir, const std::string& json_path) {
+  Process info({"vlrr", "bag", "info", dir, "--json"}, test_env());
+  EXPECT_TRUE(info.wait(15.0));
+  EXPECT_EQ(info.exit_code(), 0) << info.err();
+  std::ofstream(json_path) << info.out();
+  return nlohmann::json::parse(info.out());
+}
+
+// tests/npm/mcap_check.mjs on a bag: the official MCAP reader's verdict; the decoded
+// messages per topic (count, first, last) from its output file.
+nlohmann::json mcap_check(const std::string& dir, const std::string& info_json, const std::string& out_json) {
+  Process node({VLRR_NODE, testing::source_dir() + "/tests/npm/mcap_check.mjs", dir, info_json, out_json}, test_env());
+  EXPECT_TRUE(node.wait(60.0)) << "node did not finish";
+  EXPECT_EQ(node.exit_code(), 0) << node.out() << node.err();
+  std::ifstream in(out_json);
+  if (!in) return nlohmann::json::object();
+  return nlohmann::json::parse(in);
 }
 
 void stop(Process& p, const char* what) {
   p.signal(SIGINT);
   ASSERT_TRUE(p.wait(15.0)) << what << " did not stop on SIGINT";
   EXPECT_EQ(p.exit_code(), 0) << what << ": " << p.err();
+}
+
+// `vlrr topic pub` of 20 NmpcStatus (iterations 7, "recorded") and 20 Odometry (`odom_yaml`)
+// at 20 Hz, both to their end; then 0.3 s for the last samples to arrive.
+void publish_samples(const std::string& odom_yaml) {
+  Process status({"vlrr", "topic", "pub", "/vlrr/nmpc/status", "{iterations: 7, status_text: recorded}", "--qos",
+                  local_qos(), "-r", "20", "-t", "20", "--wait", "20"},
+                 test_env());
+  Process odom({"vlrr", "topic", "pub", "/vlrr/odom", odom_yaml, "--qos", local_qos(), "-r", "20", "-t", "20", "--wait", "20"},
+               test_env());
+  ASSERT_TRUE(status.wait(30.0));
+  ASSERT_TRUE(odom.wait(30.0));
+  EXPECT_EQ(status.exit_code(), 0) << status.err();
+  EXPECT_EQ(odom.exit_code(), 0) << odom.err();
+  usleep(300 * 1000);
 }
 
 // Payloads per topic name, in order.
@@ -84,17 +125,7 @@ TEST(BagProcess, GivenTopicPubWhenRecordedAndInterruptedThenInfoShowsCounts) {
   const std::string dir = tmp.path("rec");
   auto rec = start_recorder(dir);
   ASSERT_TRUE(rec->running()) << rec->err();
-  Process status({"vlrr", "topic", "pub", "/vlrr/nmpc/status", "{iterations: 7, status_text: recorded}", "--qos",
-                  local_qos(), "-r", "20", "-t", "20", "--wait", "20"},
-                 test_env());
-  Process odom({"vlrr", "topic", "pub", "/vlrr/odom", "{child_frame_id: base_link}", "--qos", local_qos(), "-r", "20",
-                "-t", "20", "--wait", "20"},
-               test_env());
-  ASSERT_TRUE(status.wait(30.0));
-  ASSERT_TRUE(odom.wait(30.0));
-  EXPECT_EQ(status.exit_code(), 0) << status.err();
-  EXPECT_EQ(odom.exit_code(), 0) << odom.err();
-  usleep(300 * 1000);
+  publish_samples("{child_frame_id: base_link}");
   stop(*rec, "vlrr bag record");
 
   Process info({"vlrr", "bag", "info", dir, "--json"}, test_env());
@@ -182,34 +213,95 @@ TEST(BagProcess, GivenRecordedBagWhenPlayedAndRecordedAgainThenPayloadsIdentical
   EXPECT_LT(r2.metadata().duration_ns, r1.metadata().duration_ns);
 }
 
-// GIVEN the talker bag ROS 2 recorded WHEN `vlrr bag play` plays its /topic THEN a typed
-// std_msgs/String reader here receives the ten texts ROS 2 published, in order.
+// GIVEN the talker bag ROS 2 recorded, in sqlite3 and in MCAP, WHEN `vlrr bag play` plays its
+// /topic THEN a typed std_msgs/String reader here receives the ten texts ROS 2 published, in order.
 TEST(BagProcess, GivenRos2TalkerBagWhenPlayedThenTypedReaderGetsPublishedText) {
-  const std::string talker = ros2_bags() + "/talker";
-  ASSERT_TRUE(fs::is_directory(talker)) << talker << " missing (the shared ROS 2 bags)";
-  dds::Participant p("test_talker_listener", qos());
-  std::mutex m;
-  std::vector<std::string> texts;
-  const topics::TopicSpec spec{"/topic", "std_msgs/msg/String", "reliable_volatile", 0, "test", {}};
-  p.reader<std_msgs::msg::dds_::String_PubSubType>(spec, [&](const std_msgs::msg::dds_::String_& s, const dds::SampleMeta&) {
+  for (const char* name : {"talker", "talker_mcap"}) {
+    const std::string talker = ros2_bags() + "/" + name;
+    ASSERT_TRUE(fs::is_directory(talker)) << talker << " missing (the shared ROS 2 bags)";
+    dds::Participant p(std::string("test_listener_") + name, qos());
+    std::mutex m;
+    std::vector<std::string> texts;
+    const topics::TopicSpec spec{"/topic", "std_msgs/msg/String", "reliable_volatile", 0, "test", {}};
+    p.reader<std_msgs::msg::dds_::String_PubSubType>(spec, [&](const std_msgs::msg::dds_::String_& s, const dds::SampleMeta&) {
+      std::lock_guard<std::mutex> l(m);
+      texts.push_back(s.data());
+    });
+    Process play({"vlrr", "bag", "play", talker, "--topics", "/topic", "--rate", "2", "--qos", local_qos(),
+                  "--wait-for-readers", "20"},
+                 test_env());
+    ASSERT_TRUE(play.wait(40.0)) << play.err();
+    EXPECT_EQ(play.exit_code(), 0) << play.err();
+    ASSERT_TRUE(testing::eventually(
+        [&] {
+          std::lock_guard<std::mutex> l(m);
+          return texts.size() >= 10;
+        },
+        5.0))
+        << name;
+    std::vector<std::string> want;
+    for (int i = 0; i < 10; ++i) want.push_back("Hello, world! " + std::to_string(i));
     std::lock_guard<std::mutex> l(m);
-    texts.push_back(s.data());
-  });
-  Process play({"vlrr", "bag", "play", talker, "--topics", "/topic", "--rate", "2", "--qos", local_qos(),
-                "--wait-for-readers", "20"},
-               test_env());
-  ASSERT_TRUE(play.wait(40.0)) << play.err();
-  EXPECT_EQ(play.exit_code(), 0) << play.err();
-  ASSERT_TRUE(testing::eventually(
-      [&] {
-        std::lock_guard<std::mutex> l(m);
-        return texts.size() >= 10;
-      },
-      5.0));
-  std::vector<std::string> want;
-  for (int i = 0; i < 10; ++i) want.push_back("Hello, world! " + std::to_string(i));
-  std::lock_guard<std::mutex> l(m);
-  EXPECT_EQ(texts, want);
+    EXPECT_EQ(texts, want) << name;
+  }
+}
+
+// GIVEN `vlrr bag record --all --storage mcap` with zstd, then lz4, chunks WHEN `vlrr topic pub`
+// sends 20 NmpcStatus and 20 Odometry and the recorder gets SIGINT; and GIVEN the MCAP talker
+// bag ROS 2 recorded, converted by `vlrr bag convert` THEN the official MCAP reader (@mcap/core,
+// tests/npm/mcap_check.mjs) opens each file from its summary, every CRC holds, the index and
+// a linear read agree, every message decodes with the ros2msg schema the file holds
+// (Foxglove's decoders), the counts equal `vlrr bag info --json`, and the values are what was
+// published; the sqlite3 talker converted to MCAP and back holds the same payloads.
+TEST(BagProcess, GivenMcapBagsThenOfficialMcapReaderValidatesAndDecodesEveryMessage) {
+  TempDir tmp;
+  for (const std::string compression : {"zstd", "lz4"}) {
+    const std::string dir = tmp.path("rec_" + compression);
+    auto rec = start_recorder(dir, {"--storage", "mcap", "--chunk-compression", compression}, ".mcap");
+    ASSERT_TRUE(rec->running()) << rec->err();
+    publish_samples("{child_frame_id: base_link, pose: {pose: {position: {x: 1.5}}}}");
+    stop(*rec, "vlrr bag record --storage mcap");
+    const auto info = bag_info(dir, tmp.path("info_" + compression + ".json"));
+    EXPECT_EQ(info["storage_identifier"], "mcap");
+    const auto got = mcap_check(dir, tmp.path("info_" + compression + ".json"), tmp.path("out_" + compression + ".json"));
+    ASSERT_TRUE(got.contains("/vlrr/nmpc/status")) << got.dump();
+    EXPECT_EQ(got["/vlrr/nmpc/status"]["count"], 20);
+    EXPECT_EQ(got["/vlrr/nmpc/status"]["first"]["iterations"], 7);
+    EXPECT_EQ(got["/vlrr/nmpc/status"]["last"]["status_text"], "recorded");
+    ASSERT_TRUE(got.contains("/vlrr/odom")) << got.dump();
+    EXPECT_GE(got["/vlrr/odom"]["count"].get<int>(), 15);
+    EXPECT_EQ(got["/vlrr/odom"]["first"]["child_frame_id"], "base_link");
+    EXPECT_DOUBLE_EQ(got["/vlrr/odom"]["last"]["pose"]["pose"]["position"]["x"].get<double>(), 1.5);
+  }
+  // The MCAP bag ROS 2 recorded (its schemas carry the full definitions) through `vlrr bag
+  // convert` into one of ours: every message decodes with the definitions carried over.
+  const std::string converted = tmp.path("talker_mcap");
+  Process convert({"vlrr", "bag", "convert", ros2_bags() + "/talker_mcap", "-o", converted, "--chunk-compression", "lz4"},
+                  test_env());
+  ASSERT_TRUE(convert.wait(30.0));
+  ASSERT_EQ(convert.exit_code(), 0) << convert.err();
+  bag_info(converted, tmp.path("info_talker.json"));
+  const auto got = mcap_check(converted, tmp.path("info_talker.json"), tmp.path("out_talker.json"));
+  ASSERT_TRUE(got.contains("/topic")) << got.dump();
+  EXPECT_EQ(got["/topic"]["count"], 10);
+  EXPECT_EQ(got["/topic"]["first"]["data"], "Hello, world! 0");
+  EXPECT_EQ(got["/topic"]["last"]["data"], "Hello, world! 9");
+  ASSERT_TRUE(got.contains("/rosout")) << got.dump();
+  EXPECT_EQ(got["/rosout"]["count"], 10);
+  EXPECT_EQ(got["/rosout"]["first"]["name"], "minimal_publisher");
+  EXPECT_EQ(got["/rosout"]["last"]["msg"], "Publishing: 'Hello, world! 9'");
+  // The sqlite3 talker into MCAP and back into sqlite3: the same payloads, stamps and topics.
+  const std::string there = tmp.path("talker_there"), back = tmp.path("talker_back");
+  Process to_mcap({"vlrr", "bag", "convert", ros2_bags() + "/talker", "-o", there}, test_env());
+  ASSERT_TRUE(to_mcap.wait(30.0));
+  ASSERT_EQ(to_mcap.exit_code(), 0) << to_mcap.err();
+  Process to_sqlite({"vlrr", "bag", "convert", there, "-o", back, "--storage", "sqlite3"}, test_env());
+  ASSERT_TRUE(to_sqlite.wait(30.0));
+  ASSERT_EQ(to_sqlite.exit_code(), 0) << to_sqlite.err();
+  EXPECT_EQ(bag::Reader(there).metadata().storage_identifier, "mcap");
+  EXPECT_EQ(bag::Reader(back).metadata().storage_identifier, "sqlite3");
+  EXPECT_EQ(payloads(back), payloads(ros2_bags() + "/talker"));
+  EXPECT_EQ(payloads(there), payloads(ros2_bags() + "/talker"));
 }
 
 // What a folder holds: each file's name, size, modification time and bytes.

@@ -35,11 +35,13 @@
 #include "participants/lib/bag/qos_yaml.hpp"
 #include "participants/lib/bag/reader.hpp"
 #include "participants/lib/bag/recorder.hpp"
+#include "participants/lib/bag/writer.hpp"
 #include "participants/cli/commands.hpp"
 #include "participants/lib/base/clock.hpp"
 #include "participants/lib/base/config.hpp"
 #include "participants/lib/dds/dds.hpp"
 #include "participants/lib/base/idl_schema.hpp"
+#include "participants/lib/base/ros_msg.hpp"
 #include "participants/lib/base/process.hpp"
 #include "participants/lib/dds/raw_type.hpp"
 #include "participants/lib/dds/bag_node.hpp"
@@ -56,6 +58,8 @@ struct RecordArgs {
   std::vector<std::string> topics;
   uint64_t max_bag_size = 0;
   double max_bag_duration_s = 0;
+  std::string storage = "sqlite3";
+  std::string chunk_compression = "zstd";
 };
 
 std::string fs_stem(const std::string& dir) { return std::filesystem::path(dir).filename().string(); }
@@ -77,6 +81,8 @@ int do_record(RecordArgs& a, Shutdown& sd) {
   wo.uri = a.output.empty() ? default_bag_name() : a.output;
   wo.max_bagfile_size = a.max_bag_size;
   wo.max_bagfile_duration_ns = static_cast<int64_t>(std::llround(a.max_bag_duration_s * 1e9));
+  wo.storage = a.storage;
+  wo.mcap_compression = a.chunk_compression;
   bag::Recorder rec(wo);  // the bag exists (or the error names the path) before DDS starts
   {
     dds::Discovery disc;
@@ -102,6 +108,59 @@ int do_record(RecordArgs& a, Shutdown& sd) {
             << " (" << md.files.size() << " file" << (md.files.size() == 1 ? "" : "s") << "; received " << st.received
             << ", dropped " << st.dropped << ")" << std::endl;
   return failure.empty() ? 0 : 1;
+}
+
+// ------------------------------------------------------------------ convert
+
+struct ConvertArgs {
+  std::string input, output;
+  std::string storage = "mcap";
+  std::string chunk_compression = "zstd";
+};
+
+// The full definition idl/ has for a ROS type ("" when idl/ does not declare it).
+std::string idl_definition(const std::string& ros_type) {
+  const idl::Schema& schema = idl::Schema::builtin();
+  const std::string dds_type = topics::dds_type_name(bag::canonical_type(ros_type));
+  if (!schema.find(dds_type)) return {};
+  try {
+    return idl::ros_msg_definition(schema, dds_type);
+  } catch (const std::exception&) {
+    return {};
+  }
+}
+
+// Every message of one bag into a new one of the given storage, byte for byte, with the
+// topics' types, QoS and message definitions (the input's own, else idl/'s).
+int do_convert(const ConvertArgs& a) {
+  bag::Reader r(a.input);
+  bag::WriterOptions wo;
+  wo.uri = a.output;
+  wo.storage = a.storage;
+  wo.mcap_compression = a.chunk_compression;
+  if (!r.metadata().ros_distro.empty()) wo.ros_distro = r.metadata().ros_distro;
+  bag::Writer w(wo);
+  std::vector<std::size_t> index;
+  std::size_t without_definition = 0;
+  for (auto t : r.topics()) {
+    if (t.message_definition.empty()) t.message_definition = idl_definition(t.type);
+    if (t.message_definition.empty()) ++without_definition;
+    index.push_back(w.add_topic(t));
+  }
+  bag::BagMessage m;
+  uint64_t n = 0;
+  r.open();
+  while (r.next(m)) {
+    w.write(index[m.topic], m.timestamp_ns, m.data);
+    ++n;
+  }
+  w.close();
+  std::cerr << "vlrr bag convert: " << n << " messages on " << r.topics().size() << " topics from " << a.input << " to "
+            << w.uri() << " (" << a.storage << (a.storage == "mcap" ? ", chunks " + a.chunk_compression : std::string())
+            << ")";
+  if (without_definition > 0) std::cerr << "; " << without_definition << " topic(s) of a type with no known definition";
+  std::cerr << std::endl;
+  return 0;
 }
 
 // ------------------------------------------------------------------ info
@@ -149,6 +208,7 @@ int do_info(const std::string& uri, bool json) {
       ts.push_back({{"name", t.name}, {"type", t.type}, {"serialization_format", t.serialization_format},
                     {"message_count", t.message_count}, {"offered_qos_profiles", t.offered_qos_profiles}});
     j["topics"] = ts;
+    j["warnings"] = r.warnings();
     std::cout << j.dump(2) << std::endl;
     return 0;
   }
@@ -175,6 +235,8 @@ int do_info(const std::string& uri, bool json) {
               << " | Serialization Format: " << t.serialization_format << "\n";
   }
   if (r.topics().empty()) std::cout << "\n";
+  for (std::size_t i = 0; i < r.warnings().size(); ++i)
+    std::cout << (i ? std::string(19, ' ') : row("Warnings:")) << r.warnings()[i] << "\n";
   std::cout << std::flush;
   return 0;
 }
@@ -264,6 +326,8 @@ struct BenchArgs {
   std::size_t seq_len = 20;
   std::string output;
   bool json = false;
+  std::string storage = "sqlite3";
+  std::string chunk_compression = "zstd";
 };
 
 // CPU time (user + system) of a process so far, from /proc/PID/stat; -1 if unreadable.
@@ -302,11 +366,13 @@ int do_bench(BenchArgs& a, Shutdown& sd) {
   const int domain = a.common.domain >= 0 ? a.common.domain : dds::domain_from_env();
   const std::string dir = a.output.empty() ? "/tmp/vlrr_bag_bench_" + std::to_string(getpid()) : a.output;
   std::vector<std::string> argv = {executable_dir() + "/vlrr", "bag", "record", "--all", "-o", dir,
-                                   "--qos", a.common.qos_file, "--domain", std::to_string(domain)};
+                                   "--qos", a.common.qos_file, "--domain", std::to_string(domain),
+                                   "--storage", a.storage, "--chunk-compression", a.chunk_compression};
   ChildProcess rec(argv, dir + ".out", dir + ".err");
   const std::string stem = fs_stem(dir);
+  const std::string first_file = dir + "/" + stem + (a.storage == "mcap" ? "_0.mcap" : "_0.db3");
   const double up_by = monotonic_s() + 20.0;
-  while (!std::ifstream(dir + "/" + stem + "_0.db3") && rec.running() && monotonic_s() < up_by) sd.wait_for(0.05);
+  while (!std::ifstream(first_file) && rec.running() && monotonic_s() < up_by) sd.wait_for(0.05);
   if (!rec.running()) throw std::runtime_error("the recorder did not start; see " + dir + ".err");
 
   dds::QosOptions q = a.common.qos();
@@ -370,6 +436,7 @@ int do_bench(BenchArgs& a, Shutdown& sd) {
     recorded += got;
   }
   j["load"] = a.load;
+  j["storage"] = a.storage;
   j["duration_s"] = a.duration_s;
   j["topics"] = rows;
   j["sent"] = sent;
@@ -408,29 +475,45 @@ void add_dds_options(CLI::App* c, CommonOptions& o) {
 }  // namespace
 
 void add_bag_commands(CLI::App& app, Context& ctx) {
-  CLI::App* bag = app.add_subcommand("bag", "rosbag2-compatible bags (sqlite3): record, info, play");
+  CLI::App* bag = app.add_subcommand("bag", "rosbag2-compatible bags (sqlite3 or MCAP): record, info, play, convert");
   bag->require_subcommand(1);
 
   auto ra = std::make_shared<RecordArgs>();
-  CLI::App* rec = bag->add_subcommand("record", "record topics of any type into a rosbag2 sqlite3 bag until Ctrl-C");
+  CLI::App* rec = bag->add_subcommand("record", "record topics of any type into a rosbag2 bag (sqlite3 or MCAP) until Ctrl-C");
   rec->add_option("topics", ra->topics, "ROS names of the topics to record");
   rec->add_flag("-a,--all", ra->all, "record every topic on the bus, also those appearing later");
   rec->add_option("-o,--output", ra->output, "bag directory to create (default: rosbag2_YYYY_MM_DD-HH_MM_SS)");
   rec->add_option("-b,--max-bag-size", ra->max_bag_size, "start a new .db3 beyond this many bytes (0: never)");
   rec->add_option("-d,--max-bag-duration", ra->max_bag_duration_s, "start a new .db3 after this many seconds (0: never)")
       ->check(CLI::NonNegativeNumber);
+  rec->add_option("-s,--storage", ra->storage, "sqlite3 (what Humble writes) or mcap (Iron and later; Foxglove opens it)")
+      ->check(CLI::IsMember({"sqlite3", "mcap"}))
+      ->capture_default_str();
+  rec->add_option("--chunk-compression", ra->chunk_compression, "MCAP chunks: zstd, lz4 or none")
+      ->check(CLI::IsMember({"zstd", "lz4", "none"}))
+      ->capture_default_str();
   add_dds_options(rec, ra->common);
   rec->callback([&ctx, ra] { guarded<std::invalid_argument>(ctx, "vlrr bag record", [&] { return do_record(*ra, ctx.shutdown); }); });
 
+  auto ca = std::make_shared<ConvertArgs>();
+  CLI::App* conv = bag->add_subcommand("convert", "copy a bag into a new one of another storage (e.g. sqlite3 to MCAP for Foxglove)");
+  conv->add_option("bag", ca->input, "bag directory, .db3 or .mcap file")->required();
+  conv->add_option("-o,--output", ca->output, "bag directory to create")->required();
+  conv->add_option("-s,--storage", ca->storage, "sqlite3 or mcap")->check(CLI::IsMember({"sqlite3", "mcap"}))->capture_default_str();
+  conv->add_option("--chunk-compression", ca->chunk_compression, "MCAP chunks: zstd, lz4 or none")
+      ->check(CLI::IsMember({"zstd", "lz4", "none"}))
+      ->capture_default_str();
+  conv->callback([&ctx, ca] { guarded<std::invalid_argument>(ctx, "vlrr bag convert", [&] { return do_convert(*ca); }); });
+
   auto ia = std::make_shared<std::pair<std::string, bool>>();
   CLI::App* info = bag->add_subcommand("info", "what a bag holds: files, size, duration, topics and counts");
-  info->add_option("bag", ia->first, "bag directory or .db3 file")->required();
+  info->add_option("bag", ia->first, "bag directory, .db3 or .mcap file")->required();
   info->add_flag("--json", ia->second, "one JSON object on stdout");
   info->callback([&ctx, ia] { guarded<std::invalid_argument>(ctx, "vlrr bag info", [&] { return do_info(ia->first, ia->second); }); });
 
   auto pa = std::make_shared<PlayArgs>();
   CLI::App* play = bag->add_subcommand("play", "republish a bag's messages byte for byte, with their spacing and QoS");
-  play->add_option("bag", pa->uri, "bag directory or .db3 file")->required();
+  play->add_option("bag", pa->uri, "bag directory, .db3 or .mcap file")->required();
   play->add_option("-r,--rate", pa->rate, "playback speed factor")->check(CLI::PositiveNumber);
   play->add_flag("-l,--loop", pa->loop, "start over at the end, until stopped");
   play->add_option("--topics", pa->topics, "play only these topics (ROS names)");
@@ -457,6 +540,10 @@ void add_bag_commands(CLI::App& app, Context& ctx) {
   bench->add_option("--seq-len", ba->seq_len, "elements per sequence in the sample payloads")->capture_default_str();
   bench->add_option("-o,--output", ba->output, "keep the bag in this directory (default: a temporary one, removed)");
   bench->add_flag("--json", ba->json, "one JSON object on stdout");
+  bench->add_option("-s,--storage", ba->storage, "sqlite3 or mcap")->check(CLI::IsMember({"sqlite3", "mcap"}))->capture_default_str();
+  bench->add_option("--chunk-compression", ba->chunk_compression, "MCAP chunks: zstd, lz4 or none")
+      ->check(CLI::IsMember({"zstd", "lz4", "none"}))
+      ->capture_default_str();
   add_dds_options(bench, ba->common);
   bench->callback([&ctx, ba] { guarded<std::invalid_argument>(ctx, "vlrr bag bench", [&] { return do_bench(*ba, ctx.shutdown); }); });
 }

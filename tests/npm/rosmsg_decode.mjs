@@ -11,6 +11,7 @@
 import { parse } from "@foxglove/rosmsg";
 import { MessageReader } from "@foxglove/rosmsg2-serialization";
 import fs from "node:fs";
+import { normalise } from "./normalise.mjs";
 import path from "node:path";
 
 const [exportDir, samplesDir, packageXml] = process.argv.slice(2);
@@ -19,19 +20,6 @@ if (!exportDir || !samplesDir) {
   process.exit(2);
 }
 const errors = [];
-
-// Foxglove reads builtin_interfaces/Time as its Time {sec, nsec}; idl/ names it nanosec.
-function normalise(v) {
-  if (typeof v === "bigint") return v.toString();
-  if (ArrayBuffer.isView(v)) return Array.from(v, normalise);
-  if (Array.isArray(v)) return v.map(normalise);
-  if (v && typeof v === "object") {
-    const o = {};
-    for (const [k, x] of Object.entries(v)) o[k === "nsec" ? "nanosec" : k] = normalise(x);
-    return o;
-  }
-  return v;
-}
 
 function compare(want, got, where) {
   if (Array.isArray(want)) {

@@ -9,8 +9,12 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
+#include <algorithm>
+#include <iterator>
 #include <thread>
 
+#include "participants/lib/bag/mcap.hpp"
 #include "participants/lib/bag/player.hpp"
 #include "participants/lib/bag/qos_yaml.hpp"
 #include "participants/lib/bag/reader.hpp"
@@ -286,13 +290,17 @@ TEST(BagWriter, GivenBatchWhenOldEnoughThenCommitted) {
   EXPECT_EQ(query(db3, "SELECT COUNT(*) FROM messages"), std::vector<std::string>{"15"});
 }
 
-// GIVEN split limits THEN the bag spans several .db3 files, each listed with its counts,
-// and reads back whole and in order.
+// GIVEN split limits THEN the bag spans several .db3 (or .mcap) files, each listed with its
+// counts, and reads back whole and in order.
 TEST(BagWriter, GivenSplitBySizeOrDurationThenSeveralFilesReadBackWhole) {
   TempDir tmp;
-  for (const bool by_size : {true, false}) {
-    const std::string uri = tmp.path(by_size ? "size" : "duration");
+  const std::vector<std::pair<std::string, bool>> cases = {{"sqlite3", true}, {"sqlite3", false}, {"mcap", true}, {"mcap", false}};
+  for (const auto& [storage, by_size] : cases) {
+    const std::string uri = tmp.path(storage + (by_size ? "_size" : "_duration"));
     WriterOptions o = at(uri);
+    o.storage = storage;
+    o.mcap_compression = "none";
+    o.mcap_chunk_size = 16 * 1024;
     if (by_size) {
       o.max_bagfile_size = 64 * 1024;
     } else {
@@ -510,21 +518,253 @@ TEST(Ros2Bags, GivenJazzyLayoutAndMetadataV9ThenReads) {
 }
 
 // GIVEN bags this reader cannot read THEN a clear error, not a crash.
-TEST(Ros2Bags, GivenMcapOrMissingBagThenClearError) {
+TEST(Ros2Bags, GivenUnknownStorageOrMissingBagThenClearError) {
+  TempDir tmp;
+  std::ofstream(tmp.path("metadata.yaml")) << "rosbag2_bagfile_information:\n  version: 5\n  storage_identifier: rosbag_v2\n";
   try {
-    Reader r(ros2_bags() + "/talker_mcap");
+    Reader r(tmp.path(""));
     FAIL() << "no error";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("'mcap' is not supported"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'rosbag_v2' is not supported"), std::string::npos) << e.what();
   }
   EXPECT_THROW(Reader("/nonexistent/bag"), std::runtime_error);
-  TempDir tmp;
   std::ofstream(tmp.path("metadata.yaml")) << "rosbag2_bagfile_information:\n  version: 42\n";
   try {
     Reader r(tmp.path(""));
     FAIL() << "no error";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("metadata version 42"), std::string::npos) << e.what();
+  }
+}
+
+// ---------------------------------------------------------------- MCAP
+
+// GIVEN the talker bag ROS 2 recorded in MCAP (schemas and channels inside a zstd chunk,
+// written by the Go library) THEN its topics, types, QoS, definitions and strings are
+// what ROS 2 published, exactly as from the sqlite3 copy of the same bag.
+TEST(Mcap, GivenRos2TalkerMcapBagThenSameAsItsSqliteTwin) {
+  Reader m(ros2_bags() + "/talker_mcap");
+  Reader s(ros2_bags() + "/talker");
+  EXPECT_EQ(m.metadata().storage_identifier, "mcap");
+  ASSERT_EQ(m.topics().size(), 3u);
+  for (const auto& t : m.topics()) {
+    const auto twin = std::find_if(s.topics().begin(), s.topics().end(), [&](const TopicInfo& x) { return x.name == t.name; });
+    ASSERT_NE(twin, s.topics().end()) << t.name;
+    EXPECT_EQ(t.type, twin->type) << t.name;
+    EXPECT_EQ(t.message_count, twin->message_count) << t.name;
+    EXPECT_EQ(t.serialization_format, "cdr");
+    EXPECT_NO_THROW(qos_profiles_from_yaml(t.offered_qos_profiles)) << t.name;
+  }
+  const auto str = std::find_if(m.topics().begin(), m.topics().end(), [](const TopicInfo& t) { return t.name == "/topic"; });
+  EXPECT_NE(str->message_definition.find("string data"), std::string::npos) << str->message_definition;
+  const BagMetadata scanned = m.scan();
+  EXPECT_EQ(scanned.message_count, 20u);
+  EXPECT_EQ(scanned.starting_time_ns, m.metadata().starting_time_ns);
+  EXPECT_EQ(scanned.duration_ns, m.metadata().duration_ns);
+  m.open({"/topic"});
+  BagMessage msg;
+  std::vector<std::string> texts;
+  while (m.next(msg)) texts.push_back(decode_string(msg.data));
+  ASSERT_EQ(texts.size(), 10u);
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(texts[static_cast<std::size_t>(i)], "Hello, world! " + std::to_string(i));
+  // The file alone, without metadata.yaml, says the same.
+  Reader bare(ros2_bags() + "/talker_mcap/talker.mcap");
+  EXPECT_EQ(bare.metadata().message_count, 20u);
+  mcap::FileReader fr(ros2_bags() + "/talker_mcap/talker.mcap");
+  EXPECT_EQ(fr.profile(), "ros2");
+  EXPECT_TRUE(fr.indexed());
+  EXPECT_EQ(fr.compressions(), std::set<std::string>{"zstd"});
+}
+
+// GIVEN messages of three topics written to MCAP with each compression, in small chunks and
+// out of time order across topics THEN the bag reads back whole: topics, definitions, QoS,
+// counts, and every message in timestamp order, byte for byte; the file holds what rosbag2's
+// MCAP storage writes (profile ros2, ros2msg schemas, cdr channels, the rosbag2 metadata).
+TEST(Mcap, GivenEachCompressionWhenRoundTrippedThenEverythingComesBackInTimeOrder) {
+  for (const std::string compression : {"zstd", "lz4", "none"}) {
+    TempDir tmp;
+    const std::string uri = tmp.path("bag");
+    const std::string qos = qos_profiles_to_yaml({offered(Reliability::Reliable, Durability::TransientLocal)});
+    std::vector<std::tuple<std::size_t, int64_t, std::vector<uint8_t>>> sent;
+    {
+      WriterOptions o = at(uri);
+      o.storage = "mcap";
+      o.mcap_compression = compression;
+      o.mcap_chunk_size = 4096;
+      Writer w(o);
+      TopicInfo a = topic("/a", "std_msgs/msg/String", qos);
+      a.message_definition = "string data\n";
+      const auto ia = w.add_topic(a);
+      const auto ib = w.add_topic(topic("/b", "nav_msgs/msg/Odometry", ""));
+      const auto ic = w.add_topic(topic("/c", "std_msgs/msg/String", qos));  // a second channel of one schema
+      for (int i = 0; i < 600; ++i) {
+        const std::size_t t = i % 3 == 0 ? ia : (i % 3 == 1 ? ib : ic);
+        // /b runs 50 ms behind the others: chunks overlap in time.
+        const int64_t ts = 1'700'000'000'000'000'000 + i * 1'000'000 - (t == ib ? 50'000'000 : 0);
+        std::vector<uint8_t> data = t == ib ? std::vector<uint8_t>(static_cast<std::size_t>(8 + i % 50), static_cast<uint8_t>(i))
+                                            : cdr_string("hello " + std::to_string(i));
+        w.write(t, ts, data);
+        sent.emplace_back(t, ts, data);
+      }
+    }
+    std::stable_sort(sent.begin(), sent.end(), [](const auto& x, const auto& y) { return std::get<1>(x) < std::get<1>(y); });
+    Reader r(uri);
+    ASSERT_EQ(r.files().size(), 1u);
+    EXPECT_EQ(fs::path(r.files()[0]).filename(), "bag_0.mcap");
+    EXPECT_EQ(r.metadata().storage_identifier, "mcap");
+    ASSERT_EQ(r.topics().size(), 3u);
+    EXPECT_EQ(r.topics()[0].message_definition, "string data\n");
+    EXPECT_EQ(r.topics()[2].type, "std_msgs/msg/String");
+    EXPECT_EQ(r.topics()[2].offered_qos_profiles, qos);
+    EXPECT_EQ(r.metadata().message_count, 600u);
+    const BagMetadata scanned = r.scan();
+    for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(scanned.topics[i].message_count, 200u) << compression;
+    EXPECT_EQ(scanned.starting_time_ns, r.metadata().starting_time_ns);
+    BagMessage m;
+    std::size_t i = 0;
+    while (r.next(m)) {
+      ASSERT_LT(i, sent.size());
+      EXPECT_EQ(m.timestamp_ns, std::get<1>(sent[i])) << compression << " message " << i;
+      EXPECT_EQ(m.topic, std::get<0>(sent[i])) << compression << " message " << i;
+      EXPECT_EQ(m.data, std::get<2>(sent[i])) << compression << " message " << i;
+      ++i;
+    }
+    EXPECT_EQ(i, 600u) << compression;
+    r.open({"/c"}, 1'700'000'000'000'000'000 + 300 * 1'000'000);
+    ASSERT_TRUE(r.next(m));
+    EXPECT_EQ(decode_string(m.data), "hello 302");
+    mcap::FileReader fr(r.files()[0]);
+    EXPECT_TRUE(fr.indexed());
+    EXPECT_TRUE(fr.damage().empty());
+    EXPECT_EQ(fr.profile(), "ros2");
+    EXPECT_EQ(fr.schemas().size(), 2u);  // one per type
+    EXPECT_EQ(fr.schemas().at(1).encoding, "ros2msg");
+    EXPECT_EQ(fr.channels().at(1).message_encoding, "cdr");
+    EXPECT_GT(fr.statistics().chunk_count, 5u) << compression;
+    EXPECT_EQ(fr.compressions(), std::set<std::string>{compression == "none" ? "" : compression});
+    ASSERT_EQ(fr.metadata().size(), 1u);
+    EXPECT_EQ(fr.metadata()[0].first, "rosbag2");
+    EXPECT_EQ(metadata_from_yaml(fr.metadata()[0].second.at("serialized_metadata"), "mcap").message_count, 600u);
+  }
+}
+
+std::vector<uint8_t> file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<uint8_t>(std::istreambuf_iterator<char>(in), {});
+}
+
+void put_bytes(const std::string& path, const std::vector<uint8_t>& b, std::size_t n) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(n));
+}
+
+// Reads every message of an MCAP file; false (with the error) when the reader refuses it.
+bool read_all(const std::string& path, std::size_t* messages, std::string* error) {
+  try {
+    mcap::FileReader fr(path);
+    mcap::Message m;
+    *messages = 0;
+    while (fr.next(m)) ++*messages;
+    *error = fr.damage();
+    return true;
+  } catch (const mcap::McapError& e) {
+    *error = e.what();
+    return false;
+  }
+}
+
+// An MCAP bag in tmp of `count` std_msgs/String messages "<prefix><i>" stamped 1000 + i; the
+// path of its one .mcap file.
+std::string small_mcap(const TempDir& tmp, const std::string& compression, uint64_t chunk_size, int count,
+                       const std::string& prefix) {
+  const std::string uri = tmp.path("small_" + compression);
+  WriterOptions o = at(uri);
+  o.storage = "mcap";
+  o.mcap_compression = compression;
+  o.mcap_chunk_size = chunk_size;
+  Writer w(o);
+  const auto t = w.add_topic(topic("/s", "std_msgs/msg/String", ""));
+  for (int i = 0; i < count; ++i) w.write(t, 1000 + i, cdr_string(prefix + std::to_string(i)));
+  w.close();
+  return uri + "/small_" + compression + "_0.mcap";
+}
+
+// GIVEN a recording cut off at any byte (the recorder killed, the disk full) THEN the reader
+// never crashes: it reads every message of the complete chunks before the cut and names the
+// damage, or refuses with a McapError naming the file.
+TEST(Mcap, GivenFileCutAtAnyByteThenCompleteChunksReadOrClearError) {
+  TempDir tmp;
+  const std::string path = small_mcap(tmp, "zstd", 1024, 100, "message number ");
+  const std::vector<uint8_t> whole = file_bytes(path);
+  std::size_t n = 0;
+  std::string error;
+  ASSERT_TRUE(read_all(path, &n, &error)) << error;
+  EXPECT_EQ(n, 100u);
+  const std::string cut = tmp.path("cut.mcap");
+  std::size_t previous = 0;
+  for (std::size_t len = 0; len < whole.size(); len += 7) {
+    put_bytes(cut, whole, len);
+    std::size_t got = 0;
+    if (read_all(cut, &got, &error)) {
+      EXPECT_LE(got, 100u);
+      EXPECT_GE(got, previous) << "cut at " << len;  // more file, never fewer messages
+      previous = got;
+      if (got < 100u) {
+        EXPECT_FALSE(error.empty()) << "cut at " << len << ": " << got << " messages and no damage named";
+      }
+    } else {
+      EXPECT_NE(error.find(cut), std::string::npos) << error;
+    }
+  }
+  EXPECT_GT(previous, 80u);  // a cut late in the file keeps nearly everything
+  // The bag reader names the damage and reads the rest (what `vlrr bag info` prints).
+  put_bytes(cut, whole, whole.size() / 2);
+  Reader r(cut);
+  ASSERT_FALSE(r.warnings().empty());
+  EXPECT_NE(r.warnings()[0].find("cut off while recording"), std::string::npos) << r.warnings()[0];
+  EXPECT_GT(r.metadata().message_count, 20u);
+  EXPECT_TRUE(Reader(path).warnings().empty());
+}
+
+// GIVEN bit flips anywhere in an MCAP file THEN the reader reads it or refuses it with a
+// McapError, never crashes; a flip inside a chunk is caught by its CRC.
+TEST(Mcap, GivenCorruptBytesThenReadOrMcapErrorNeverACrash) {
+  TempDir tmp;
+  const std::string path = small_mcap(tmp, "none", 2048, 60, "payload ");
+  const std::vector<uint8_t> whole = file_bytes(path);
+  const std::string bad = tmp.path("bad.mcap");
+  std::size_t refused = 0;
+  for (std::size_t at = 0; at < whole.size(); at += 3) {
+    std::vector<uint8_t> b = whole;
+    b[at] ^= 0x5a;
+    put_bytes(bad, b, b.size());
+    std::size_t got = 0;
+    std::string error;
+    if (!read_all(bad, &got, &error)) ++refused;
+  }
+  EXPECT_GT(refused, 0u);
+  // A flip in a message's payload, inside an uncompressed chunk: the chunk's CRC catches it.
+  std::vector<uint8_t> b = whole;
+  const std::string needle = "payload 30";
+  const auto hit = std::search(b.begin(), b.end(), needle.begin(), needle.end());
+  ASSERT_NE(hit, b.end());
+  *(hit + 8) = '9';
+  put_bytes(bad, b, b.size());
+  std::size_t got = 0;
+  std::string error;
+  EXPECT_FALSE(read_all(bad, &got, &error));
+  EXPECT_NE(error.find("CRC"), std::string::npos) << error;
+  EXPECT_THROW(mcap::parse_compression("brotli"), mcap::McapError);
+  WriterOptions wrong = at(tmp.path("wrong"));
+  wrong.storage = "mcap";
+  wrong.mcap_compression = "brotli";
+  EXPECT_THROW(Writer{wrong}, std::runtime_error);
+  std::ofstream(tmp.path("not.mcap")) << "PK\x03\x04 a zip file";
+  try {
+    mcap::FileReader fr(tmp.path("not.mcap"));
+    FAIL() << "no error";
+  } catch (const mcap::McapError& e) {
+    EXPECT_NE(std::string(e.what()).find("not an MCAP file"), std::string::npos) << e.what();
   }
 }
 

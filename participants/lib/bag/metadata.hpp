@@ -27,6 +27,10 @@ struct TopicInfo {
   std::string offered_qos_profiles;          // YAML string (qos_yaml.hpp); "" in old bags (v9's list: as text)
   std::string type_description_hash;        // metadata version 8 on; "" before
   uint64_t message_count = 0;
+  // The full ROS 2 message definition (.msg text and its dependencies, as rosbag2 stores it):
+  // an MCAP schema's data, an Iron+ sqlite3 bag's message_definitions row; "" when unknown.
+  // Not in metadata.yaml.
+  std::string message_definition;
 };
 
 struct FileInfo {

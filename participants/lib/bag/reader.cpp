@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <filesystem>
 #include <map>
+#include <set>
 #include <stdexcept>
 #include <system_error>
 
+#include "participants/lib/bag/mcap.hpp"
 #include "participants/lib/bag/sqlite.hpp"
 
 namespace vlrr::bag {
@@ -27,6 +29,10 @@ long split_index(const std::string& filename) {
   return v;
 }
 
+bool is_mcap_path(const std::string& path) { return fs::path(path).extension() == ".mcap"; }
+
+bool is_bag_file(const fs::path& p) { return p.extension() == ".db3" || p.extension() == ".mcap"; }
+
 }  // namespace
 
 std::string canonical_type(const std::string& type) {
@@ -38,6 +44,7 @@ std::string canonical_type(const std::string& type) {
 struct Reader::Cursor {
   std::unique_ptr<sql::Database> db;
   std::unique_ptr<sql::Statement> select;
+  std::unique_ptr<mcap::FileReader> mcap;
   std::map<int64_t, std::size_t> ids;  // db topic id -> topic index
 };
 
@@ -51,9 +58,10 @@ Reader::Reader(const std::string& uri) : uri_(uri) {
     has_metadata_file_ = fs::exists(dir_ + "/metadata.yaml", ec);
     if (has_metadata_file_) {
       metadata_ = read_metadata_file(dir_);
-      if (!metadata_.storage_identifier.empty() && metadata_.storage_identifier != "sqlite3")
+      if (!metadata_.storage_identifier.empty() && metadata_.storage_identifier != "sqlite3" &&
+          metadata_.storage_identifier != "mcap")
         throw std::runtime_error("bag " + uri + ": storage '" + metadata_.storage_identifier +
-                                 "' is not supported (only sqlite3)");
+                                 "' is not supported (sqlite3 and mcap are)");
       if (!metadata_.compression_format.empty())
         throw std::runtime_error("bag " + uri + ": compressed bags (" + metadata_.compression_format +
                                  ") are not supported");
@@ -71,13 +79,13 @@ Reader::Reader(const std::string& uri) : uri_(uri) {
       }
     } else {
       for (const auto& e : fs::directory_iterator(dir_, ec))
-        if (e.is_regular_file() && e.path().extension() == ".db3") files_.push_back(e.path().string());
+        if (e.is_regular_file() && is_bag_file(e.path())) files_.push_back(e.path().string());
       std::sort(files_.begin(), files_.end(), [](const std::string& a, const std::string& b) {
         const long ia = split_index(fs::path(a).filename().string()), ib = split_index(fs::path(b).filename().string());
         return ia != ib ? ia < ib : a < b;
       });
     }
-    if (files_.empty()) throw std::runtime_error("bag " + uri + ": no .db3 file");
+    if (files_.empty()) throw std::runtime_error("bag " + uri + ": no .db3 or .mcap file");
   } else {
     throw std::runtime_error("bag " + uri + ": no such directory or file");
   }
@@ -91,10 +99,52 @@ Reader::Reader(const std::string& uri) : uri_(uri) {
 
 Reader::~Reader() = default;
 
+std::size_t Reader::merge_topic(const TopicInfo& t) {
+  auto it = std::find_if(topics_.begin(), topics_.end(), [&](const TopicInfo& x) { return x.name == t.name; });
+  if (it == topics_.end()) {
+    topics_.push_back(t);
+    topics_.back().message_count = 0;
+    return topics_.size() - 1;
+  }
+  if (!t.type.empty()) it->type = t.type;
+  if (!t.serialization_format.empty()) it->serialization_format = t.serialization_format;
+  if (!t.offered_qos_profiles.empty()) it->offered_qos_profiles = t.offered_qos_profiles;
+  if (!t.type_description_hash.empty()) it->type_description_hash = t.type_description_hash;
+  if (!t.message_definition.empty()) it->message_definition = t.message_definition;
+  return static_cast<std::size_t>(it - topics_.begin());
+}
+
 void Reader::read_topics_of(std::size_t file) {
+  topic_ids_.emplace_back();
+  if (is_mcap_path(files_[file])) {
+    mcap::FileReader fr(files_[file]);
+    if (!fr.damage().empty()) warnings_.push_back(fr.damage());
+    if (!fr.indexed()) warnings_.push_back("MCAP file " + files_[file] + ": no summary; read by scanning its data section");
+    for (const auto& [id, ch] : fr.channels()) {
+      TopicInfo t;
+      t.name = ch.topic;
+      t.serialization_format = ch.message_encoding;
+      const auto s = fr.schemas().find(ch.schema_id);
+      if (s != fr.schemas().end()) {
+        t.type = s->second.name;
+        if (s->second.encoding == "ros2msg") t.message_definition = s->second.data;
+      }
+      if (auto q = ch.metadata.find("offered_qos_profiles"); q != ch.metadata.end()) t.offered_qos_profiles = q->second;
+      if (auto h = ch.metadata.find("topic_type_hash"); h != ch.metadata.end()) t.type_description_hash = h->second;
+      topic_ids_.back().emplace_back(id, merge_topic(t));
+    }
+    return;
+  }
   sql::Database db(files_[file], sql::Database::Mode::ReadOnly);
   if (!db.has_table("topics") || !db.has_table("messages"))
     throw std::runtime_error("bag file " + files_[file] + ": not a rosbag2 sqlite3 file (no topics/messages table)");
+  // Iron and later keep each type's full definition beside the topics.
+  std::map<std::string, std::string> definitions;
+  if (db.has_table("message_definitions") && db.has_column("message_definitions", "encoded_message_definition")) {
+    sql::Statement d(db, "SELECT topic_type, encoding, encoded_message_definition FROM message_definitions;");
+    while (d.step())
+      if (d.text(1) == "ros2msg") definitions[d.text(0)] = d.text(2);
+  }
   const bool has_qos = db.has_column("topics", "offered_qos_profiles");
   const bool has_hash = db.has_column("topics", "type_description_hash");
   std::string q = "SELECT id, name, type, serialization_format";
@@ -102,7 +152,6 @@ void Reader::read_topics_of(std::size_t file) {
   q += has_hash ? ", type_description_hash" : ", ''";
   q += " FROM topics ORDER BY id;";
   sql::Statement s(db, q);
-  topic_ids_.emplace_back();
   while (s.step()) {
     TopicInfo t;
     t.name = s.text(1);
@@ -110,43 +159,40 @@ void Reader::read_topics_of(std::size_t file) {
     t.serialization_format = s.text(3);
     t.offered_qos_profiles = s.text(4);
     t.type_description_hash = s.text(5);
-    auto it = std::find_if(topics_.begin(), topics_.end(), [&](const TopicInfo& x) { return x.name == t.name; });
-    if (it == topics_.end()) {
-      t.message_count = 0;
-      topics_.push_back(t);
-      it = topics_.end() - 1;
-    } else {
-      if (!t.type.empty()) it->type = t.type;
-      if (!t.serialization_format.empty()) it->serialization_format = t.serialization_format;
-      if (!t.offered_qos_profiles.empty()) it->offered_qos_profiles = t.offered_qos_profiles;
-      if (!t.type_description_hash.empty()) it->type_description_hash = t.type_description_hash;
-    }
-    topic_ids_.back().emplace_back(s.int64(0), static_cast<std::size_t>(it - topics_.begin()));
+    if (auto d = definitions.find(t.type); d != definitions.end()) t.message_definition = d->second;
+    topic_ids_.back().emplace_back(s.int64(0), merge_topic(t));
   }
 }
 
 BagMetadata Reader::scan() const {
   BagMetadata m;
   m.version = has_metadata_file_ ? metadata_.version : kWrittenMetadataVersion;
-  m.storage_identifier = "sqlite3";
+  m.storage_identifier = !files_.empty() && is_mcap_path(files_.front()) ? "mcap" : "sqlite3";
   m.ros_distro = metadata_.ros_distro;
   m.topics = topics_;
   for (auto& t : m.topics) t.message_count = 0;
   int64_t start = kNoStartingTime, end = std::numeric_limits<int64_t>::min();
   for (std::size_t f = 0; f < files_.size(); ++f) {
-    sql::Database db(files_[f], sql::Database::Mode::ReadOnly);
-    sql::Statement s(db, "SELECT topic_id, COUNT(*), MIN(timestamp), MAX(timestamp) FROM messages GROUP BY topic_id;");
     FileInfo fi;
     fi.path = fs::path(files_[f]).lexically_relative(dir_).string();
     int64_t fstart = kNoStartingTime, fend = std::numeric_limits<int64_t>::min();
-    while (s.step()) {
-      const int64_t id = s.int64(0);
-      const auto n = static_cast<uint64_t>(s.int64(1));
+    auto add = [&](int64_t id, uint64_t n, int64_t first, int64_t last) {
       for (const auto& [db_id, index] : topic_ids_[f])
         if (db_id == id) m.topics[index].message_count += n;
       fi.message_count += n;
-      fstart = std::min(fstart, s.int64(2));
-      fend = std::max(fend, s.int64(3));
+      fstart = std::min(fstart, first);
+      fend = std::max(fend, last);
+    };
+    if (is_mcap_path(files_[f])) {
+      mcap::FileReader fr(files_[f]);
+      const mcap::Statistics st = fr.statistics();
+      // Per channel only the counts are known: the file's first and last stamps stand for each.
+      for (const auto& [id, n] : st.channel_message_counts)
+        add(id, n, static_cast<int64_t>(st.start), static_cast<int64_t>(st.end));
+    } else {
+      sql::Database db(files_[f], sql::Database::Mode::ReadOnly);
+      sql::Statement s(db, "SELECT topic_id, COUNT(*), MIN(timestamp), MAX(timestamp) FROM messages GROUP BY topic_id;");
+      while (s.step()) add(s.int64(0), static_cast<uint64_t>(s.int64(1)), s.int64(2), s.int64(3));
     }
     if (fi.message_count > 0) {
       fi.starting_time_ns = fstart;
@@ -191,13 +237,22 @@ bool Reader::open_file(std::size_t file) {
   cursor_.reset();
   if (file >= files_.size()) return false;
   auto c = std::make_unique<Cursor>();
-  c->db = std::make_unique<sql::Database>(files_[file], sql::Database::Mode::ReadOnly);
   std::string ids;
+  std::set<uint16_t> channels;
   for (const auto& [db_id, index] : topic_ids_[file]) {
     c->ids[db_id] = index;
-    if (std::find(selected_.begin(), selected_.end(), index) != selected_.end())
+    if (std::find(selected_.begin(), selected_.end(), index) != selected_.end()) {
       ids += (ids.empty() ? "" : ",") + std::to_string(db_id);
+      channels.insert(static_cast<uint16_t>(db_id));
+    }
   }
+  if (is_mcap_path(files_[file])) {
+    c->mcap = std::make_unique<mcap::FileReader>(files_[file]);
+    c->mcap->open(channels, static_cast<uint64_t>(std::max<int64_t>(0, start_ns_)));
+    cursor_ = std::move(c);
+    return true;
+  }
+  c->db = std::make_unique<sql::Database>(files_[file], sql::Database::Mode::ReadOnly);
   std::string q = "SELECT topic_id, timestamp, data FROM messages WHERE timestamp >= ?";
   if (!selected_.empty()) q += " AND topic_id IN (" + ids + ")";
   q += " ORDER BY timestamp, id;";
@@ -210,7 +265,21 @@ bool Reader::open_file(std::size_t file) {
 bool Reader::next(BagMessage& m) {
   if (!opened_) open();
   while (cursor_) {
-    if (cursor_->select->step()) {
+    if (cursor_->mcap) {
+      mcap::Message mm;
+      bool got = false;
+      while (cursor_->mcap->next(mm)) {
+        auto it = cursor_->ids.find(mm.channel_id);
+        if (it == cursor_->ids.end()) continue;  // a message of no channel: skip
+        if (!selected_.empty() && std::find(selected_.begin(), selected_.end(), it->second) == selected_.end()) continue;
+        m.topic = it->second;
+        m.timestamp_ns = static_cast<int64_t>(mm.log_time);
+        m.data = std::move(mm.data);
+        got = true;
+        break;
+      }
+      if (got) return true;
+    } else if (cursor_->select->step()) {
       const int64_t id = cursor_->select->int64(0);
       auto it = cursor_->ids.find(id);
       if (it == cursor_->ids.end()) continue;  // a message of no topic: skip, as rosbag2 does

@@ -26,6 +26,18 @@
 
 namespace vlrr::bag {
 
+// Where a tap of the bus (dds::BagRecorderNode) hands each topic and message: the bag
+// Recorder, or the Foxglove bridge. Both methods are called from DDS listener threads and
+// must not block.
+class MessageSink {
+ public:
+  virtual ~MessageSink() = default;
+  // The index for push(); a name already added returns its index.
+  virtual std::size_t add_topic(const TopicInfo& topic) = 0;
+  // False when the message was dropped.
+  virtual bool push(std::size_t topic, int64_t timestamp_ns, std::vector<uint8_t> data) = 0;
+};
+
 struct RecorderStats {
   uint64_t received = 0;  // pushed
   uint64_t written = 0;   // stored in the bag
@@ -33,7 +45,7 @@ struct RecorderStats {
   std::size_t queue_high_water = 0;
 };
 
-class Recorder {
+class Recorder : public MessageSink {
  public:
   explicit Recorder(WriterOptions options, std::size_t max_queue = 200000);
   // stop(), errors swallowed.
@@ -42,9 +54,9 @@ class Recorder {
   Recorder& operator=(const Recorder&) = delete;
 
   // Thread-safe. The index for push(); a name already added returns its index.
-  std::size_t add_topic(const TopicInfo& topic);
+  std::size_t add_topic(const TopicInfo& topic) override;
   // Thread-safe, never blocks on the disk. False when the message was dropped.
-  bool push(std::size_t topic, int64_t timestamp_ns, std::vector<uint8_t> data);
+  bool push(std::size_t topic, int64_t timestamp_ns, std::vector<uint8_t> data) override;
   // Stores what is queued, closes the bag. Idempotent; rethrows the writer's error.
   void stop();
 

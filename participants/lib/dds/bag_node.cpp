@@ -25,6 +25,8 @@
 #include "participants/lib/bag/qos_yaml.hpp"
 #include "participants/lib/bag/reader.hpp"
 #include "participants/lib/base/clock.hpp"
+#include "participants/lib/base/idl_schema.hpp"
+#include "participants/lib/base/ros_msg.hpp"
 #include "participants/lib/base/topics.hpp"
 #include "participants/lib/dds/raw_type.hpp"
 #include "rosgraph_msgs/msg/ClockPubSubTypes.h"
@@ -140,6 +142,17 @@ fdds::Topic* raw_topic(fdds::DomainParticipant* p, const std::string& dds_name, 
   return t;
 }
 
+// The full .msg definition of a type idl/ declares (an MCAP bag's schema); "" for others.
+std::string definition_of(const std::string& dds_type) {
+  const idl::Schema& schema = idl::Schema::builtin();
+  if (!schema.find(dds_type)) return {};
+  try {
+    return idl::ros_msg_definition(schema, dds_type);
+  } catch (const std::exception&) {
+    return {};  // a type without a .msg form: recorded without a definition
+  }
+}
+
 std::string ros_type_of(const std::string& dds_type) {
   const std::string t = topics::ros_type_name(dds_type);
   return t.empty() ? dds_type : t;
@@ -153,7 +166,7 @@ std::string ros_type_of(const std::string& dds_type) {
 // The DDS side of the recorder: one raw reader per recorded topic.
 class Subscriptions {
  public:
-  Subscriptions(Participant& p, bag::Recorder& rec) : participant_(p.raw()), recorder_(rec) {
+  Subscriptions(Participant& p, bag::MessageSink& rec) : participant_(p.raw()), recorder_(rec) {
     subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
     if (!subscriber_) throw std::runtime_error("cannot create a DDS subscriber");
   }
@@ -185,6 +198,7 @@ class Subscriptions {
     info.name = ros_name;
     info.type = ros_type_of(dds_type);
     info.offered_qos_profiles = bag::qos_profiles_to_yaml(offers);
+    info.message_definition = definition_of(dds_type);
     auto s = std::make_unique<Sub>();
     s->recorder = &recorder_;
     s->index = recorder_.add_topic(info);
@@ -212,7 +226,7 @@ class Subscriptions {
 
  private:
   struct Sub : fdds::DataReaderListener {
-    bag::Recorder* recorder = nullptr;
+    bag::MessageSink* recorder = nullptr;
     std::size_t index = 0;
     bool reliable = false, transient_local = false;
     int64_t start_ns = 0;  // when the recording began (system clock)
@@ -246,7 +260,7 @@ class Subscriptions {
   };
 
   fdds::DomainParticipant* participant_;
-  bag::Recorder& recorder_;
+  bag::MessageSink& recorder_;
   int64_t start_ns_ = SystemClock().now_ns();
   fdds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, std::unique_ptr<Sub>> subs_;
@@ -255,7 +269,7 @@ class Subscriptions {
 }  // namespace
 
 struct BagRecorderNode::Impl {
-  Impl(Participant& p, Discovery& d, bag::Recorder& rec, bool a, std::set<std::string> w)
+  Impl(Participant& p, Discovery& d, bag::MessageSink& rec, bool a, std::set<std::string> w)
       : disc(d), all(a), wanted(std::move(w)), subs(p, rec) {}
   Discovery& disc;
   bool all;
@@ -273,7 +287,7 @@ struct BagRecorderNode::Impl {
   }
 };
 
-BagRecorderNode::BagRecorderNode(Participant& p, Discovery& disc, bag::Recorder& rec, bool all,
+BagRecorderNode::BagRecorderNode(Participant& p, Discovery& disc, bag::MessageSink& rec, bool all,
                                  std::set<std::string> wanted)
     : impl_(std::make_unique<Impl>(p, disc, rec, all, std::move(wanted))) {
   // The stack's latched topics (reliable, transient local: request, plan, markers, safety

@@ -1,5 +1,5 @@
-// The DDS side of `vlrr bag`: raw readers that record every discovered writer's topic into a
-// bag::Recorder, with QoS that matches what each writer offers, and raw writers that play a
+// The DDS side of `vlrr bag` (and the Foxglove bridge's tap of the bus): raw readers that hand
+// every discovered writer's topic to a bag::MessageSink (the bag::Recorder, the bridge), with QoS that matches what each writer offers, and raw writers that play a
 // bag's topics with their recorded QoS, plus /clock during playback. The bag format and the
 // record and play cores are participants/lib/bag (no DDS); the CLI parses flags and calls these.
 #pragma once
@@ -18,12 +18,14 @@
 
 namespace vlrr::dds {
 
-// Records topics of any type as raw CDR. The stack's latched topics (reliable, transient
-// local) are subscribed at once; every other topic when poll() first sees its writer.
+// Records topics of any type as raw CDR into a sink (each topic with its type, offered QoS and,
+// for a type idl/ declares, its full message definition). The stack's latched topics
+// (reliable, transient local) are subscribed at once; every other topic when poll() first
+// sees its writer.
 class BagRecorderNode {
  public:
   // all: every ROS topic on the bus, also those appearing later; else the ROS names in wanted.
-  BagRecorderNode(Participant& p, Discovery& disc, bag::Recorder& rec, bool all, std::set<std::string> wanted);
+  BagRecorderNode(Participant& p, Discovery& disc, bag::MessageSink& rec, bool all, std::set<std::string> wanted);
   ~BagRecorderNode();  // takes what arrived since the last callback, then deletes the readers
   BagRecorderNode(const BagRecorderNode&) = delete;
   BagRecorderNode& operator=(const BagRecorderNode&) = delete;
