@@ -30,6 +30,8 @@ packages=(
   libyaml-cpp-dev libtinyxml2-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libsqlite3-dev libcurl4-openssl-dev
   # MCAP bags: CRC-32, zstd and lz4 chunks
   zlib1g-dev libzstd-dev liblz4-dev
+  # the Foxglove WebSocket bridge (header-only)
+  libwebsocketpp-dev libasio-dev
   # DDS-Security keystores (libcrypto)
   libssl-dev
   # process tools the launcher uses

@@ -36,6 +36,13 @@ if(TARGET vlrr-nmpc AND TARGET vlrr-autopilot AND TARGET vlrr-safety-monitor AND
   add_dependencies(test_mission_e2e vlrr vlrr-simulator vlrr-mocap-ingest vlrr-nmpc vlrr-autopilot
                    vlrr-safety-monitor vlrr-perception vlrr-viz)
 endif()
+if(TARGET vlrr-foxglove-bridge AND TARGET vlrr-nmpc AND TARGET vlrr-perception)
+  vlrr_add_test(test_foxglove_bridge SOURCES foxglove_bridge_test.cpp DEPS vlrr_base vlrr_test_support
+                nlohmann_json::nlohmann_json TIMEOUT 300 SERIAL LABELS npm)
+  target_compile_definitions(test_foxglove_bridge PRIVATE VLRR_NODE="${VLRR_NODE}")  # tests/npm/foxglove_check.mjs
+  add_dependencies(test_foxglove_bridge vlrr vlrr-simulator vlrr-mocap-ingest vlrr-nmpc vlrr-safety-monitor
+                   vlrr-perception vlrr-foxglove-bridge)
+endif()
 vlrr_add_test(test_deploy_files SOURCES deploy_files_test.cpp ${PROJECT_SOURCE_DIR}/participants/cli/deployment.cpp
               DEPS vlrr_base vlrr_test_support tinyxml2::tinyxml2)
 add_dependencies(test_deploy_files vlrr)

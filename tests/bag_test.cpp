@@ -19,10 +19,6 @@
 #include "tests/support/process.hpp"
 #include "tests/support/dds_options.hpp"
 
-#ifndef VLRR_NODE
-#define VLRR_NODE "/usr/bin/node"
-#endif
-
 namespace vlrr {
 namespace {
 

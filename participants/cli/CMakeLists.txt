@@ -6,8 +6,10 @@ target_link_libraries(vlrr PRIVATE vlrr_warnings vlrr_dds vlrr_convert vlrr_mode
 target_compile_definitions(vlrr PRIVATE VLRR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_sources(vlrr PRIVATE plan_cmd.cpp)  # vlrr plan
 target_link_libraries(vlrr PRIVATE vlrr_planner vlrr_plan_certifier)
-target_sources(vlrr PRIVATE bag_cmd.cpp)  # vlrr bag record | info | play
+target_sources(vlrr PRIVATE bag_cmd.cpp synthetic_load.cpp)  # vlrr bag record | info | play | convert | bench
 target_link_libraries(vlrr PRIVATE vlrr_bag_node)
+target_sources(vlrr PRIVATE bench_foxglove.cpp)  # vlrr bench foxglove (a vlrr-foxglove-bridge child)
+target_link_libraries(vlrr PRIVATE vlrr_foxglove)
 target_sources(vlrr PRIVATE msgs_cmd.cpp)  # vlrr msgs export | show | samples
 target_sources(vlrr PRIVATE operator_cmd.cpp bench_operator.cpp)  # vlrr mission hold | ... | disarm, vlrr bench operator
 target_sources(vlrr PRIVATE security_cmd.cpp bench_security.cpp)  # vlrr security ..., vlrr bench security

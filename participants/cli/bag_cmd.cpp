@@ -37,6 +37,7 @@
 #include "participants/lib/bag/recorder.hpp"
 #include "participants/lib/bag/writer.hpp"
 #include "participants/cli/commands.hpp"
+#include "participants/cli/synthetic_load.hpp"
 #include "participants/lib/base/clock.hpp"
 #include "participants/lib/base/config.hpp"
 #include "participants/lib/dds/dds.hpp"
@@ -330,25 +331,6 @@ struct BenchArgs {
   std::string chunk_compression = "zstd";
 };
 
-// CPU time (user + system) of a process so far, from /proc/PID/stat; -1 if unreadable.
-double cpu_seconds(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
-  std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const auto close = stat.rfind(')');
-  if (close == std::string::npos) return -1;
-  std::istringstream fields(stat.substr(close + 2));
-  std::string f;
-  double utime = 0, stime = 0;
-  for (int i = 3; fields >> f; ++i) {  // field 3 is the state
-    if (i == 14) utime = std::stod(f);
-    if (i == 15) {
-      stime = std::stod(f);
-      break;
-    }
-  }
-  return (utime + stime) / static_cast<double>(sysconf(_SC_CLK_TCK));
-}
-
 // `vlrr bag record --all` as a child process under a synthetic load published from here at
 // exact rates; counts what reached the bag and what the recorder cost.
 int do_bench(BenchArgs& a, Shutdown& sd) {
@@ -359,8 +341,7 @@ int do_bench(BenchArgs& a, Shutdown& sd) {
     cmd.rate_hz = 100;
     load = {odom, cmd};
   } else {
-    for (const auto& t : topics::all())
-      if (t.rate_hz > 0) load.push_back(t);
+    load = registry_load();
   }
   if (a.common.qos_file.empty()) a.common.qos_file = dds::qos_dir() + "/local.xml";
   const int domain = a.common.domain >= 0 ? a.common.domain : dds::domain_from_env();
@@ -378,47 +359,19 @@ int do_bench(BenchArgs& a, Shutdown& sd) {
   dds::QosOptions q = a.common.qos();
   q.domain = domain;
   dds::Participant p("vlrr_bag_bench", q);
-  const idl::Schema& schema = idl::Schema::builtin();
-  struct Stream {
-    topics::TopicSpec spec;
-    dds::Writer<dds::RawSample>* writer;
-    dds::RawSample sample;
-    uint64_t sent = 0;
-  };
-  std::vector<Stream> streams;
-  for (const auto& t : load) {
-    const std::string type = topics::dds_type_name(t.ros_type);
-    Stream s{t, &p.raw_writer(t), {}, 0};
-    s.sample.bytes = schema.encode(type, schema.example(type, 1, a.seq_len));
-    streams.push_back(std::move(s));
-  }
-  for (auto& s : streams)
-    if (!s.writer->wait_for_matched(1, 20.0)) throw std::runtime_error("the recorder did not subscribe to " + s.spec.ros_name);
+  SyntheticLoad synthetic(p, load, a.seq_len);
+  synthetic.wait_for_matched(1, 20.0, "the recorder");
   sd.wait_for(0.3);
 
-  const double cpu0 = cpu_seconds(rec.pid());
+  const double cpu0 = process_cpu_seconds(rec.pid());
   const auto t0 = std::chrono::steady_clock::now();
-  const auto end = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                            std::chrono::duration<double>(a.duration_s));
-  auto due = [&](const Stream& s) {
-    return t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                    std::chrono::duration<double>(static_cast<double>(s.sent) / s.spec.rate_hz));
-  };
-  while (!sd.requested()) {
-    auto next = std::min_element(streams.begin(), streams.end(),
-                                 [&](const Stream& x, const Stream& y) { return due(x) < due(y); });
-    const auto when = due(*next);
-    if (when >= end) break;
-    std::this_thread::sleep_until(when);
-    next->writer->write(next->sample);
-    ++next->sent;
-  }
+  synthetic.run(a.duration_s, sd);
   // The recorder's cost over the load and a 0.3 s drain; then every reliable sample is
   // acknowledged (a lagging ack only delays the count, it costs the recorder nothing).
   sd.wait_for(0.3);
-  const double cpu1 = cpu_seconds(rec.pid());
+  const double cpu1 = process_cpu_seconds(rec.pid());
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  for (auto& s : streams) s.writer->wait_for_acknowledgments(2.0);
+  for (auto& s : synthetic.streams()) s.writer->wait_for_acknowledgments(2.0);
   sd.wait_for(0.2);
   rec.signal(SIGINT);
   if (!rec.wait(20.0)) throw std::runtime_error("the recorder did not stop on SIGINT");
@@ -427,7 +380,7 @@ int do_bench(BenchArgs& a, Shutdown& sd) {
   nlohmann::json j;
   nlohmann::json rows = nlohmann::json::array();
   uint64_t sent = 0, recorded = 0;
-  for (const auto& s : streams) {
+  for (const auto& s : synthetic.streams()) {
     uint64_t got = 0;
     for (const auto& t : bag_read.topics())
       if (t.name == s.spec.ros_name) got = t.message_count;

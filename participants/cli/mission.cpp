@@ -97,6 +97,10 @@ void start_participants(const MissionOptions& opt, const Scene& scene, const std
     order.emplace_back("viz", "vlrr-viz");
     cfg["viz"] = YAML::Node(YAML::NodeType::Map);
   }
+  if (opt.foxglove_port >= 0) {
+    order.emplace_back("foxglove_bridge", "vlrr-foxglove-bridge");
+    cfg["foxglove_bridge"]["port"] = opt.foxglove_port;
+  }
   for (const auto& [name, exe] : order) {
     std::vector<std::string> argv = {bin + "/" + exe, "--qos", qos, "--domain", std::to_string(domain)};
     if (!opt.keystore.empty()) argv.insert(argv.end(), {"--keystore", opt.keystore});
@@ -272,6 +276,15 @@ struct Flight {
       c.t_s = t - t_plan;
       r.commands.push_back(c);
     }
+    double first = 0, last = 0;
+    std::size_t in_flight = 0;
+    for (const auto& c : r.commands) {
+      if (c.t_s < 0 || c.t_s > r.flight_s) continue;
+      if (in_flight > 0) r.approved_max_gap_s = std::max(r.approved_max_gap_s, c.t_s - last);
+      if (in_flight++ == 0) first = c.t_s;
+      last = c.t_s;
+    }
+    if (in_flight > 1 && last > first) r.approved_rate_hz = static_cast<double>(in_flight - 1) / (last - first);
   }
 };
 
@@ -416,6 +429,8 @@ nlohmann::json to_json(const MissionResult& r) {
   j["max_target_miss_m"] = r.max_target_miss_m;
   j["acceptance_radius_m"] = 0.15;
   j["solve_ms"] = {{"median", r.solve_ms_median}, {"max", r.solve_ms_max}};
+  j["approved_rate_hz"] = r.approved_rate_hz;
+  j["approved_max_gap_s"] = r.approved_max_gap_s;
   j["domain"] = r.domain;
   j["files"] = r.files;
   return j;

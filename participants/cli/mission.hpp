@@ -47,6 +47,7 @@ struct MissionOptions {
   bool progress = true;            // progress lines on stderr
   bool plots = true;
   bool viz = false;                // also start vlrr-viz (TF, trail, photo for rviz2)
+  int foxglove_port = -1;          // >= 0: also start vlrr-foxglove-bridge on this port (localhost)
   double deadman_s = 0.0;          // [s] > 0: the monitor's dead-man on this heartbeat timeout
   std::string bin_dir;             // participants' executables; empty: this executable's dir
   std::string extra_config_dir;    // optional: <participant>.yaml here is merged into its config
@@ -79,6 +80,9 @@ struct MissionResult {
   std::uint64_t vetoes = 0, fallback_commands = 0;
   double max_target_miss_m = 0;
   double solve_ms_median = 0, solve_ms_max = 0;
+  // The approved commands as this launcher heard them during the flight: their rate and the
+  // longest gap between two (a vehicle is never left without a command).
+  double approved_rate_hz = 0, approved_max_gap_s = 0;
   int domain = 0;
   std::string out_dir;
   std::vector<Sample> trajectory;

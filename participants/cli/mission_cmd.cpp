@@ -33,6 +33,10 @@ void add_mission_commands(CLI::App& app, Context& ctx) {
   run->add_flag("--json", *json, "print the result as one JSON object on stdout");
   run->add_flag("--no-plots", [opt](std::int64_t) { opt->plots = false; }, "skip the PNG plots");
   run->add_flag("--viz", opt->viz, "also start vlrr-viz: /tf, the flown trail and the photo for rviz2 (rviz/vlrr.rviz)");
+  run->add_flag("--foxglove", [opt](int64_t) { if (opt->foxglove_port < 0) opt->foxglove_port = 8765; },
+                "also start vlrr-foxglove-bridge: every topic live for Foxglove / Lichtblick on ws://localhost:8765");
+  run->add_option("--foxglove-port", opt->foxglove_port, "the bridge's port (implies --foxglove; 0: any free port)")
+      ->check(CLI::Range(0, 65535));
   run->add_option("--deadman", opt->deadman_s,
                   "the monitor's dead-man: this launcher's heartbeat (5 Hz) missing this many seconds holds, "
                   "5 s more lands (0: off)")

@@ -5,6 +5,7 @@
 add_subdirectory(base)
 add_subdirectory(security)  # DDS-Security keystores (vlrr_dds applies them)
 add_subdirectory(bag)       # rosbag2-compatible bags without DDS
+add_subdirectory(foxglove)  # the Foxglove WebSocket protocol and server, without DDS
 add_subdirectory(scene)     # scene files on the world model
 if(NOT "models" IN_LIST VLRR_EXCLUDE)
   add_subdirectory(control)

@@ -55,6 +55,9 @@ bool eventually(const std::function<bool()>& pred, double timeout_s);
 // Directory of the running executable (/proc/self/exe), e.g. build/bin.
 std::string executable_dir();
 
+// CPU time (user + system) a process has used so far [s], from /proc/PID/stat; -1 if unreadable.
+double process_cpu_seconds(pid_t pid);
+
 // Raises the calling thread's nice value by `by` (at most 19): a background worker (the
 // planner, the NMPC's start-up probe) yields the cores to the real-time loops. No-op for
 // by <= 0 or off Linux.

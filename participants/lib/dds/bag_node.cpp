@@ -166,7 +166,8 @@ std::string ros_type_of(const std::string& dds_type) {
 // The DDS side of the recorder: one raw reader per recorded topic.
 class Subscriptions {
  public:
-  Subscriptions(Participant& p, bag::MessageSink& rec) : participant_(p.raw()), recorder_(rec) {
+  Subscriptions(Participant& p, bag::MessageSink& rec, std::string who)
+      : who_(std::move(who)), participant_(p.raw()), recorder_(rec) {
     subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
     if (!subscriber_) throw std::runtime_error("cannot create a DDS subscriber");
   }
@@ -183,6 +184,7 @@ class Subscriptions {
   Subscriptions& operator=(const Subscriptions&) = delete;
 
   bool has(const std::string& ros_name) const { return subs_.count(ros_name) > 0; }
+  const std::string& who() const { return who_; }
 
   void subscribe(const std::string& ros_name, const std::vector<DiscoveredWriter>& writers) {
     const std::string dds_type = writers.front().type;
@@ -209,7 +211,7 @@ class Subscriptions {
     s->topic = raw_topic(participant_, topics::dds_topic_name(ros_name), dds_type);
     s->reader = subscriber_->create_datareader(s->topic, reader_qos(subscriber_, reliable, transient), s.get());
     if (!s->reader) throw std::runtime_error("cannot create a reader of " + ros_name);
-    std::cerr << "vlrr bag record: subscribed to " << ros_name << " [" << info.type << "] "
+    std::cerr << who_ << ": subscribed to " << ros_name << " [" << info.type << "] "
               << (reliable ? "reliable" : "best effort") << (transient ? ", transient local" : "") << std::endl;
     subs_.emplace(ros_name, std::move(s));
   }
@@ -219,7 +221,7 @@ class Subscriptions {
     auto& s = *subs_.at(ros_name);
     if (!s.warned.insert(w.guid).second) return;
     if (w.type != s.type || (s.reliable && !w.reliable) || (s.transient_local && !w.transient_local))
-      std::cerr << "vlrr bag record: warning: a later writer of " << ros_name << " (" << ros_type_of(w.type) << ", "
+      std::cerr << who_ << ": warning: a later writer of " << ros_name << " (" << ros_type_of(w.type) << ", "
                 << (w.reliable ? "reliable" : "best effort") << (w.transient_local ? ", transient local" : "")
                 << ") does not match the subscription; its samples are not recorded" << std::endl;
   }
@@ -259,6 +261,7 @@ class Subscriptions {
     }
   };
 
+  std::string who_;  // names this tap in its messages ("vlrr bag record")
   fdds::DomainParticipant* participant_;
   bag::MessageSink& recorder_;
   int64_t start_ns_ = SystemClock().now_ns();
@@ -269,8 +272,8 @@ class Subscriptions {
 }  // namespace
 
 struct BagRecorderNode::Impl {
-  Impl(Participant& p, Discovery& d, bag::MessageSink& rec, bool a, std::set<std::string> w)
-      : disc(d), all(a), wanted(std::move(w)), subs(p, rec) {}
+  Impl(Participant& p, Discovery& d, bag::MessageSink& rec, bool a, std::set<std::string> w, std::string who)
+      : disc(d), all(a), wanted(std::move(w)), subs(p, rec, std::move(who)) {}
   Discovery& disc;
   bool all;
   std::set<std::string> wanted;
@@ -281,15 +284,15 @@ struct BagRecorderNode::Impl {
     try {
       subs.subscribe(ros, writers);
     } catch (const std::exception& e) {  // one odd topic does not end the recording
-      std::cerr << "vlrr bag record: warning: not recording " << ros << ": " << e.what() << std::endl;
+      std::cerr << subs.who() << ": warning: not taking " << ros << ": " << e.what() << std::endl;
       failed.insert(ros);
     }
   }
 };
 
 BagRecorderNode::BagRecorderNode(Participant& p, Discovery& disc, bag::MessageSink& rec, bool all,
-                                 std::set<std::string> wanted)
-    : impl_(std::make_unique<Impl>(p, disc, rec, all, std::move(wanted))) {
+                                 std::set<std::string> wanted, std::string who)
+    : impl_(std::make_unique<Impl>(p, disc, rec, all, std::move(wanted), std::move(who))) {
   // The stack's latched topics (reliable, transient local: request, plan, markers, safety
   // status, static TF) are subscribed now, not when their writer is discovered: a plan
   // written while discovery is still under way (perception answers in 0.3 s) otherwise

@@ -25,7 +25,9 @@ namespace vlrr::dds {
 class BagRecorderNode {
  public:
   // all: every ROS topic on the bus, also those appearing later; else the ROS names in wanted.
-  BagRecorderNode(Participant& p, Discovery& disc, bag::MessageSink& rec, bool all, std::set<std::string> wanted);
+  // `who` names the tap in what it prints on stderr.
+  BagRecorderNode(Participant& p, Discovery& disc, bag::MessageSink& rec, bool all, std::set<std::string> wanted,
+                  std::string who = "vlrr bag record");
   ~BagRecorderNode();  // takes what arrived since the last callback, then deletes the readers
   BagRecorderNode(const BagRecorderNode&) = delete;
   BagRecorderNode& operator=(const BagRecorderNode&) = delete;

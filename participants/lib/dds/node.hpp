@@ -7,14 +7,20 @@
 //
 // Node is constructed as Node(const NodeContext&, const Config&); it starts its own
 // threads and stops them in its destructor, which runs before the participant goes.
+// Optional hooks: a Node with `static constexpr bool kWantsDiscovery = true` gets a
+// dds::Discovery that heard every remote writer from the participant's start
+// (NodeContext::discovery); a Config with `static std::function<void(Config&)>
+// add_flags(CLI::App&)` adds its own flags, applied over the config file's values.
 #pragma once
 
 #include <CLI/CLI.hpp>
 
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <optional>
 #include <string>
+#include <type_traits>
 
 #include "participants/lib/base/clock.hpp"
 #include "participants/lib/base/config.hpp"
@@ -58,7 +64,19 @@ struct NodeContext {
   dds::Participant& participant;
   const Clock& clock;
   Shutdown& shutdown;
+  dds::Discovery* discovery = nullptr;  // only for a Node that wants it (above)
 };
+
+namespace detail {
+template <class T, class = void>
+struct wants_discovery : std::false_type {};
+template <class T>
+struct wants_discovery<T, std::void_t<decltype(T::kWantsDiscovery)>> : std::bool_constant<T::kWantsDiscovery> {};
+template <class T, class = void>
+struct has_flags : std::false_type {};
+template <class T>
+struct has_flags<T, std::void_t<decltype(&T::add_flags)>> : std::true_type {};
+}  // namespace detail
 
 // Exit codes: 0 clean stop, 1 runtime failure, 2 bad flags or config.
 template <class Config, class Node>
@@ -68,6 +86,8 @@ int run_participant(int argc, char** argv, const std::string& name, const std::s
   CLI::App app(description, "vlrr-" + name);
   CommonOptions opts;
   add_common_options(app, opts);
+  std::function<void(Config&)> apply_flags;
+  if constexpr (detail::has_flags<Config>::value) apply_flags = Config::add_flags(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -77,6 +97,7 @@ int run_participant(int argc, char** argv, const std::string& name, const std::s
   Config config;
   try {
     if (!opts.config_file.empty()) config = load_config_file<Config>(opts.config_file);
+    if (apply_flags) apply_flags(config);
   } catch (const ConfigError& e) {
     spdlog::error("{}", e.what());
     return 2;
@@ -87,12 +108,14 @@ int run_participant(int argc, char** argv, const std::string& name, const std::s
   }
   spdlog::info("config in force:\n{}", dump_config(config));
   try {
-    dds::Participant participant(name, opts.qos());
+    std::unique_ptr<dds::Discovery> discovery;  // outlives the participant that calls it
+    if constexpr (detail::wants_discovery<Node>::value) discovery = std::make_unique<dds::Discovery>();
+    dds::Participant participant(name, opts.qos(), discovery.get());
     spdlog::info("joined DDS domain {} as '{}'", participant.domain(), name);
     const std::shared_ptr<Clock> clock = make_clock(participant, opts, shutdown);
     if (!clock) return 0;  // stopped while waiting for /clock
     {
-      Node node(NodeContext{name, participant, *clock, shutdown}, config);
+      Node node(NodeContext{name, participant, *clock, shutdown, discovery.get()}, config);
       shutdown.wait();
       spdlog::info("stopping ({})", shutdown.signal() ? "signal" : "requested");
     }
