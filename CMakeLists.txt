@@ -59,6 +59,16 @@ if(VLRR_TESTS)
   foreach(tool ip nft iptables ping tshark openssl)
     find_program(VLRR_TOOL_${tool} ${tool} REQUIRED)
   endforeach()
+  # ROS 2's interface tooling as Debian ships it (tests/rosidl: vlrr_msgs built by rosidl)
+  # (checked by file: loading them here would pull ament's CMake machinery into this project)
+  foreach(cfg share/ament_cmake/cmake/ament_cmakeConfig.cmake share/rosidl_cmake/cmake/rosidl_cmakeConfig.cmake
+              share/rosidl_generator_cpp/cmake/rosidl_generator_cppConfig.cmake
+              share/rosidl_runtime_cpp/cmake/rosidl_runtime_cppConfig.cmake
+              lib/x86_64-linux-gnu/cmake/rosidl_typesupport_introspection_cpp/rosidl_typesupport_introspection_cppConfig.cmake)
+    if(NOT EXISTS /usr/${cfg})
+      message(FATAL_ERROR "VLRR_TESTS: /usr/${cfg} is missing (docker/install-deps.sh --test installs it)")
+    endif()
+  endforeach()
   # npm clients that judge our output need node and npm, whichever package brought them
   find_program(VLRR_NODE node REQUIRED)
   find_program(VLRR_NPM npm REQUIRED)

@@ -5,7 +5,8 @@
 #
 #   docker/install-deps.sh          what the main job needs to build and run (no test package)
 #   docker/install-deps.sh --test   also what the test suite needs (GoogleTest, Benchmark,
-#                                   cross-vendor peer, capture, fuzzing, namespaces, node)
+#                                   cross-vendor peer, capture, fuzzing, namespaces, node,
+#                                   ROS 2's interface tooling for the vlrr_msgs build test)
 set -euo pipefail
 
 want_test=0
@@ -43,7 +44,8 @@ packages=(
 if [ "$want_test" = 1 ]; then
   packages+=(libgtest-dev libgmock-dev libbenchmark-dev
     cyclonedds-dev cyclonedds-tools tshark clang libclang-rt-14-dev openssl nftables
-    iptables iproute2 libnetfilter-queue-dev iputils-ping)
+    iptables iproute2 libnetfilter-queue-dev iputils-ping
+    ament-cmake rosidl-cmake rosidl-generator-c-cpp librosidl-runtime-c-cpp-dev librosidl-typesupport-introspection-c-cpp-dev)
   command -v node >/dev/null 2>&1 || packages+=(nodejs)
   command -v npm >/dev/null 2>&1 || packages+=(npm)
 fi

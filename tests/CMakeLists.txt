@@ -43,6 +43,14 @@ if(TARGET vlrr-foxglove-bridge AND TARGET vlrr-nmpc AND TARGET vlrr-perception)
   add_dependencies(test_foxglove_bridge vlrr vlrr-simulator vlrr-mocap-ingest vlrr-nmpc vlrr-safety-monitor
                    vlrr-perception vlrr-foxglove-bridge)
 endif()
+# ros2/vlrr_msgs built by ROS 2's own interface tooling (ament_cmake, rosidl_generate_interfaces,
+# the C/C++ generators and introspection, from Debian), then its generated C++ types compared
+# field by field, through introspection, with idl/.
+add_test(NAME Rosidl.GivenVlrrMsgsWhenBuiltByRosidlThenEveryGeneratedTypeHasTheFieldsOfIdl
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/rosidl/run.sh $<TARGET_FILE:vlrr> ${CMAKE_CURRENT_BINARY_DIR}/rosidl_ws
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(Rosidl.GivenVlrrMsgsWhenBuiltByRosidlThenEveryGeneratedTypeHasTheFieldsOfIdl
+                     PROPERTIES TIMEOUT 600 LABELS rosidl RUN_SERIAL TRUE)
 vlrr_add_test(test_deploy_files SOURCES deploy_files_test.cpp ${PROJECT_SOURCE_DIR}/participants/cli/deployment.cpp
               DEPS vlrr_base vlrr_test_support tinyxml2::tinyxml2)
 add_dependencies(test_deploy_files vlrr)
