@@ -2,7 +2,8 @@
 // bridge child on loopback DDS and loopback TCP. Every registry topic with a rate is published
 // from here at that rate (a mission's load: odometry and truth at 200 Hz, commands at 100 Hz,
 // ...); the bridge is measured with 0, 1, ... --clients clients, each subscribed to every
-// channel, for --duration s per phase: its CPU (% of one core, from /proc), and per client the
+// channel, for --duration s per phase (then 0 clients again, the baseline): its CPU (% of one
+// core, from /proc), and per client the
 // frames received and odometry's latency from the write here (the header stamp, set just
 // before the write) to the frame's arrival in the client: DDS, the bridge and the WebSocket.
 // Goals (issue 20): at most 2 % of a core more per connected client; odometry p99 <= 2 ms.
@@ -39,6 +40,7 @@ struct FoxgloveBenchArgs {
   double duration_s = 10.0;
   int clients = 2;
   bool json = false;
+  std::string bridge_config;  // --config for the bridge child (e.g. coalesce_us: 0)
 };
 
 int free_tcp_port_here() {
@@ -122,9 +124,10 @@ int do_bench_foxglove(FoxgloveBenchArgs& a, Shutdown& sd) {
   const int domain = a.common.domain >= 0 ? a.common.domain : dds::domain_from_env();
   const int port = free_tcp_port_here();
   const std::string log = "/tmp/vlrr_bench_foxglove_" + std::to_string(getpid()) + ".log";
-  ChildProcess bridge({executable_dir() + "/vlrr-foxglove-bridge", "--qos", a.common.qos_file, "--domain",
-                       std::to_string(domain), "--port", std::to_string(port)},
-                      log, log);
+  std::vector<std::string> argv = {executable_dir() + "/vlrr-foxglove-bridge", "--qos", a.common.qos_file, "--domain",
+                                   std::to_string(domain), "--port", std::to_string(port)};
+  if (!a.bridge_config.empty()) argv.insert(argv.end(), {"--config", a.bridge_config});
+  ChildProcess bridge(argv, log, log);
   dds::QosOptions q = a.common.qos();
   q.domain = domain;
   dds::Participant p("vlrr_bench_foxglove", q);
@@ -141,9 +144,15 @@ int do_bench_foxglove(FoxgloveBenchArgs& a, Shutdown& sd) {
   };
   load.run(1.0, sd, stamp_odom);  // warm-up: every topic discovered and advertised
 
+  // Phases of 0, 1, ..., --clients clients, then 0 again: the bridge's first seconds carry
+  // discovery's own traffic (measured: the first 0-client phase up to twice the last), so the
+  // cost per client is taken against the last phase.
   nlohmann::json phases = nlohmann::json::array();
-  double cpu_none = 0;
-  for (int k = 0; k <= a.clients && !sd.requested(); ++k) {
+  std::vector<int> plan;
+  for (int k = 0; k <= a.clients; ++k) plan.push_back(k);
+  if (a.clients > 0) plan.push_back(0);
+  for (const int k : plan) {
+    if (sd.requested()) break;
     std::vector<std::unique_ptr<TimingClient>> clients;
     for (int i = 0; i < k; ++i) clients.push_back(std::make_unique<TimingClient>(static_cast<uint16_t>(port)));
     load.run(1.0, sd, stamp_odom);  // connected and subscribed before the measurement
@@ -154,7 +163,6 @@ int do_bench_foxglove(FoxgloveBenchArgs& a, Shutdown& sd) {
     const double cpu1 = process_cpu_seconds(bridge.pid());
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double cpu = 100.0 * (cpu1 - cpu0) / wall;
-    if (k == 0) cpu_none = cpu;
     nlohmann::json per = nlohmann::json::array();
     for (auto& c : clients) {
       const auto lat = c->latencies_ms();
@@ -163,10 +171,12 @@ int do_bench_foxglove(FoxgloveBenchArgs& a, Shutdown& sd) {
                      {"odom_latency_ms", {{"p50", quantile_of(lat, 0.5)}, {"p99", quantile_of(lat, 0.99)},
                                           {"max", lat.empty() ? 0.0 : *std::max_element(lat.begin(), lat.end())}}}});
     }
-    phases.push_back({{"clients", k},
-                      {"bridge_cpu_percent_of_one_core", cpu},
-                      {"per_client_cpu_percent", k > 0 ? (cpu - cpu_none) / k : 0.0},
-                      {"client", per}});
+    phases.push_back({{"clients", k}, {"bridge_cpu_percent_of_one_core", cpu}, {"client", per}});
+  }
+  const double cpu_none = phases.empty() ? 0.0 : phases.back()["bridge_cpu_percent_of_one_core"].get<double>();
+  for (auto& ph : phases) {
+    const int k = ph["clients"].get<int>();
+    ph["per_client_cpu_percent"] = k > 0 ? (ph["bridge_cpu_percent_of_one_core"].get<double>() - cpu_none) / k : 0.0;
   }
   bridge.signal(SIGINT);
   bridge.wait(10.0);
@@ -200,6 +210,7 @@ void add_bench_foxglove_command(CLI::App* bench, Context& ctx) {
   c->add_option("--qos", a->common.qos_file, "participant profile XML (default: qos/local.xml)");
   c->add_option("--domain", a->common.domain, "DDS domain (default: $ROS_DOMAIN_ID, else 0)")->check(CLI::Range(0, 232));
   c->add_flag("--json", a->json, "one JSON object on stdout");
+  c->add_option("--bridge-config", a->bridge_config, "the bridge's config YAML (e.g. coalesce_us: 0)")->check(CLI::ExistingFile);
   c->callback([&ctx, a] { guarded(ctx, "vlrr bench foxglove", [&] { return do_bench_foxglove(*a, ctx.shutdown); }); });
 }
 

@@ -40,6 +40,10 @@ Client::Client(const std::string& host, uint16_t port, Callbacks callbacks, cons
   m.ws.clear_access_channels(websocketpp::log::alevel::all);
   m.ws.clear_error_channels(websocketpp::log::elevel::all);
   m.ws.init_asio();
+  m.ws.set_socket_init_handler([](websocketpp::connection_hdl, asio::ip::tcp::socket& s) {
+    asio::error_code ec;
+    s.set_option(asio::ip::tcp::no_delay(true), ec);  // as Foxglove's clients do
+  });
   m.ws.set_open_handler([&m](websocketpp::connection_hdl) { m.set(m.opened); });
   m.ws.set_fail_handler([&m](websocketpp::connection_hdl) { m.set(m.failed); });
   m.ws.set_close_handler([&m](websocketpp::connection_hdl) { m.set(m.closed); });

@@ -34,7 +34,7 @@ struct Client {
 }  // namespace
 
 struct Server::Impl {
-  explicit Impl(ServerOptions o) : options(std::move(o)), retry(ws_io()) {}
+  explicit Impl(ServerOptions o) : options(std::move(o)), retry(ws_io()), coalesce(ws.get_io_service()) {}
 
   asio::io_service& ws_io() {
     ws.init_asio();
@@ -44,6 +44,7 @@ struct Server::Impl {
   ServerOptions options;
   WsServer ws;
   asio::steady_timer retry;
+  asio::steady_timer coalesce;  // the short wait that gathers a burst of frames into one write
   std::thread thread;
   std::mutex stop_mutex;
   std::condition_variable stopped_cv;
@@ -173,6 +174,12 @@ Server::Server(ServerOptions options) : impl_(std::make_unique<Impl>(std::move(o
   m.ws.clear_access_channels(websocketpp::log::alevel::all);
   m.ws.clear_error_channels(websocketpp::log::elevel::all);
   m.ws.set_reuse_addr(true);
+  // Nagle off: a Message Data frame is small and must leave now, not wait for the ACK of the
+  // previous one (with Nagle, two clients saw odometry p99 25 ms on loopback; without, ~1 ms).
+  m.ws.set_socket_init_handler([](Hdl, asio::ip::tcp::socket& s) {
+    asio::error_code ec;
+    s.set_option(asio::ip::tcp::no_delay(true), ec);
+  });
   m.ws.set_max_message_size(m.options.max_incoming_bytes);
   m.ws.set_validate_handler([&m](Hdl h) {
     websocketpp::lib::error_code ec;
@@ -225,6 +232,7 @@ Server::~Server() {
     websocketpp::lib::error_code ec;
     m.ws.stop_listening(ec);
     m.retry.cancel();
+    m.coalesce.cancel();
     std::vector<Hdl> hs;
     {
       std::lock_guard<std::mutex> l(m.mutex);
@@ -280,7 +288,21 @@ void Server::publish(uint32_t channel_id, uint64_t timestamp_ns, const uint8_t* 
       queued = true;
     }
   }
-  if (queued && !m.drain_posted.exchange(true)) asio::post(m.ws.get_io_service(), [&m] { m.drain(); });
+  // With coalesce_us, the first frame of a burst (a simulator step brings truth, mocap,
+  // odometry, TF, the proposal and the approved command within a millisecond) arms a short
+  // wait and the whole burst leaves in one write: one socket-thread wake-up per burst, not
+  // per frame. Off by default: on this VM its effect was smaller than the run-to-run noise.
+  if (!queued || m.drain_posted.exchange(true)) return;
+  if (m.options.coalesce_us == 0) {
+    asio::post(m.ws.get_io_service(), [&m] { m.drain(); });
+    return;
+  }
+  asio::post(m.ws.get_io_service(), [&m] {
+    m.coalesce.expires_after(std::chrono::microseconds(m.options.coalesce_us));
+    m.coalesce.async_wait([&m](const asio::error_code& ec) {
+      if (!ec) m.drain();
+    });
+  });
 }
 
 ServerStats Server::stats() const {
