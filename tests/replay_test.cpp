@@ -126,8 +126,9 @@ uint64_t recorded_vetoes(const std::string& bag_dir) {
 // min_vetoes: the flight must hold at least this many vetoes for the test to mean
 // something; the default preset usually gets 100-270 over DDS but a calm flight can get
 // none. The recording is the tests' precondition, not their check (mission_e2e_test checks
-// flights), so up to three flights are recorded to get one that finished with enough
-// vetoes (the default preset is not yet robust over DDS: issue 4).
+// flights), so up to three flights are recorded to get one that finished, was heard by the
+// recorder (over 200 proposals) and has enough vetoes (the default preset is not yet robust
+// over DDS: issue 4).
 Recording& recording(const std::string& preset, bool deterministic = false, uint64_t min_vetoes = 0) {
   static std::map<std::string, Recording> recs;
   const std::string key = preset + (deterministic ? "_iter" : "");
@@ -168,6 +169,18 @@ Recording& recording(const std::string& preset, bool deterministic = false, uint
         return r;
       }
       r.ok = true;
+      // The recorder must have heard the flight: under load its readers can match the NMPC's
+      // writer seconds late (discovery's second round), and a bag missing most proposals
+      // cannot be compared (measured once: 183 of ~440).
+      uint64_t proposals = 0;
+      const bag::Reader heard(r.bag);
+      for (const auto& t : heard.topics())
+        if (t.name == "/vlrr/control/proposed") proposals = t.message_count;
+      if (proposals <= 200) {
+        r.ok = false;
+        r.why = "the recorder heard only " + std::to_string(proposals) + " proposals of the flight";
+        return r;
+      }
       const uint64_t vetoes = recorded_vetoes(r.bag);
       if (vetoes < min_vetoes) {
         r.ok = false;
