@@ -119,18 +119,6 @@ struct ConvertArgs {
   std::string chunk_compression = "zstd";
 };
 
-// The full definition idl/ has for a ROS type ("" when idl/ does not declare it).
-std::string idl_definition(const std::string& ros_type) {
-  const idl::Schema& schema = idl::Schema::builtin();
-  const std::string dds_type = topics::dds_type_name(bag::canonical_type(ros_type));
-  if (!schema.find(dds_type)) return {};
-  try {
-    return idl::ros_msg_definition(schema, dds_type);
-  } catch (const std::exception&) {
-    return {};
-  }
-}
-
 // Every message of one bag into a new one of the given storage, byte for byte, with the
 // topics' types, QoS and message definitions (the input's own, else idl/'s).
 int do_convert(const ConvertArgs& a) {
@@ -144,7 +132,8 @@ int do_convert(const ConvertArgs& a) {
   std::vector<std::size_t> index;
   std::size_t without_definition = 0;
   for (auto t : r.topics()) {
-    if (t.message_definition.empty()) t.message_definition = idl_definition(t.type);
+    if (t.message_definition.empty())
+      t.message_definition = idl::known_definition(idl::Schema::builtin(), topics::dds_type_name(bag::canonical_type(t.type)));
     if (t.message_definition.empty()) ++without_definition;
     index.push_back(w.add_topic(t));
   }

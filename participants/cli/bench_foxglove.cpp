@@ -40,7 +40,7 @@ struct FoxgloveBenchArgs {
   double duration_s = 10.0;
   int clients = 2;
   bool json = false;
-  std::string bridge_config;  // --config for the bridge child (e.g. coalesce_us: 0)
+  std::string bridge_config;  // --config for the bridge child (e.g. max_queue_messages: 100)
 };
 
 int free_tcp_port_here() {
@@ -54,12 +54,6 @@ int free_tcp_port_here() {
   ::close(fd);
   if (!ok) throw std::runtime_error("no free TCP port on loopback");
   return ntohs(a.sin_port);
-}
-
-double quantile_of(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(std::min<double>(static_cast<double>(v.size() - 1), q * static_cast<double>(v.size() - 1) + 0.5))];
 }
 
 uint64_t le_at(const std::string& b, std::size_t at, int bytes) {
@@ -168,7 +162,7 @@ int do_bench_foxglove(FoxgloveBenchArgs& a, Shutdown& sd) {
       const auto lat = c->latencies_ms();
       per.push_back({{"frames", c->frames()},
                      {"odom_frames", lat.size()},
-                     {"odom_latency_ms", {{"p50", quantile_of(lat, 0.5)}, {"p99", quantile_of(lat, 0.99)},
+                     {"odom_latency_ms", {{"p50", nearest_rank_quantile(lat, 0.5)}, {"p99", nearest_rank_quantile(lat, 0.99)},
                                           {"max", lat.empty() ? 0.0 : *std::max_element(lat.begin(), lat.end())}}}});
     }
     phases.push_back({{"clients", k}, {"bridge_cpu_percent_of_one_core", cpu}, {"client", per}});
@@ -210,7 +204,7 @@ void add_bench_foxglove_command(CLI::App* bench, Context& ctx) {
   c->add_option("--qos", a->common.qos_file, "participant profile XML (default: qos/local.xml)");
   c->add_option("--domain", a->common.domain, "DDS domain (default: $ROS_DOMAIN_ID, else 0)")->check(CLI::Range(0, 232));
   c->add_flag("--json", a->json, "one JSON object on stdout");
-  c->add_option("--bridge-config", a->bridge_config, "the bridge's config YAML (e.g. coalesce_us: 0)")->check(CLI::ExistingFile);
+  c->add_option("--bridge-config", a->bridge_config, "the bridge's config YAML (e.g. max_queue_messages: 100)")->check(CLI::ExistingFile);
   c->callback([&ctx, a] { guarded(ctx, "vlrr bench foxglove", [&] { return do_bench_foxglove(*a, ctx.shutdown); }); });
 }
 

@@ -26,6 +26,7 @@
 #include "models/quadrotor.hpp"
 #include "nav_msgs/msg/OdometryPubSubTypes.h"
 #include "participants/cli/commands.hpp"
+#include "participants/cli/synthetic_load.hpp"
 #include "participants/lib/base/clock.hpp"
 #include "participants/lib/base/process.hpp"
 #include "participants/lib/base/topics.hpp"
@@ -43,12 +44,6 @@ struct OperatorBenchArgs {
   int rounds = 50;
   bool json = false;
 };
-
-double pct(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(std::min<double>(v.size() - 1, q * (v.size() - 1) + 0.5))];
-}
 
 int do_bench_operator(OperatorBenchArgs& a, Shutdown& sd) {
   if (a.common.qos_file.empty()) a.common.qos_file = dds::qos_dir() + "/local.xml";
@@ -133,7 +128,7 @@ int do_bench_operator(OperatorBenchArgs& a, Shutdown& sd) {
   mon.signal(SIGTERM);
   mon.wait(5.0);
   nlohmann::json j{{"rounds", hold_ms.size()},
-                   {"hold_ms", {{"p50", pct(hold_ms, 0.5)}, {"p99", pct(hold_ms, 0.99)},
+                   {"hold_ms", {{"p50", nearest_rank_quantile(hold_ms, 0.5)}, {"p99", nearest_rank_quantile(hold_ms, 0.99)},
                                 {"max", hold_ms.empty() ? 0.0 : *std::max_element(hold_ms.begin(), hold_ms.end())}}},
                    {"kill_ms", kill_ms},
                    {"goal_p99_ms", 50.0}};

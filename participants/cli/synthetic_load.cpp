@@ -9,6 +9,13 @@
 
 namespace vlrr::cli {
 
+double nearest_rank_quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double last = static_cast<double>(v.size() - 1);
+  return v[static_cast<std::size_t>(std::min(last, q * last + 0.5))];
+}
+
 std::vector<topics::TopicSpec> registry_load() {
   std::vector<topics::TopicSpec> load;
   for (const auto& t : topics::all())

@@ -1,4 +1,4 @@
-// A synthetic load for the benchmarks (vlrr bag bench, vlrr bench foxglove): one raw writer
+// Benchmark support. A synthetic load for the benchmarks (vlrr bag bench, vlrr bench foxglove): one raw writer
 // per topic with an example payload of its type (idl/), written at each topic's rate on an
 // exact schedule.
 #pragma once
@@ -14,6 +14,9 @@
 #include "participants/lib/dds/raw_type.hpp"
 
 namespace vlrr::cli {
+
+// The q-quantile of v by the nearest rank, round(q (n - 1)); 0 for an empty v.
+double nearest_rank_quantile(std::vector<double> v, double q);
 
 // The registry topics that have a rate, at that rate.
 std::vector<topics::TopicSpec> registry_load();

@@ -44,7 +44,6 @@ struct BridgeConfig {
     v("max_queue_bytes", server.max_queue_bytes, at_least(1024));
     v("max_socket_buffer_bytes", server.max_socket_buffer_bytes, at_least(1024));
     v("max_incoming_bytes", server.max_incoming_bytes, at_least(1024));
-    v("coalesce_us", server.coalesce_us, in_range(0, 100000));
     v("stats_period_s", stats_period_s, in_range(0.1, 3600.0));
   }
   // --address and --port, over the config file's values.

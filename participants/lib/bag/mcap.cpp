@@ -8,7 +8,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
-#include <functional>
+#include <limits>
 
 namespace vlrr::bag::mcap {
 
@@ -106,12 +106,37 @@ std::vector<uint8_t> record(uint8_t op, const Out& content) {
   return std::move(r.b);
 }
 
+// A record header's content length (little-endian uint64 after the opcode).
+uint64_t record_length(const uint8_t* header) {
+  uint64_t v = 0;
+  for (int k = 0; k < 8; ++k) v |= static_cast<uint64_t>(header[1 + k]) << (8 * k);
+  return v;
+}
+
+constexpr uint64_t kNoChunk = std::numeric_limits<uint64_t>::max();
+
+// Where a record's bytes are, for errors: the file, the record's kind and the offset of its
+// content, in the file or (chunk_at set) in that chunk's decompressed records.
+struct Origin {
+  const std::string& path;
+  const char* record;
+  uint64_t content_at;
+  uint64_t chunk_at = kNoChunk;
+  std::string at(std::size_t k) const {
+    if (chunk_at == kNoChunk)
+      return "MCAP file " + path + ": byte " + std::to_string(content_at + k) + " (" + record + ")";
+    return "MCAP file " + path + ": byte " + std::to_string(chunk_at) + " (" + record + " at byte " +
+           std::to_string(content_at + k) + " of the chunk's records)";
+  }
+};
+
 // Bounds-checked parsing of one record's content; errors name the file offset.
 struct In {
   const uint8_t* p;
   std::size_t n;
-  std::size_t i = 0;
-  const std::function<std::string(std::size_t)>& where;  // byte index in p -> "file F: byte N (Record)"
+  std::size_t i;
+  Origin origin;
+  std::string where(std::size_t k) const { return origin.at(k); }
 
   void need(std::size_t k) const {
     if (n - i < k) throw McapError(where(i) + ": the record ends inside a field");
@@ -496,14 +521,12 @@ FileReader::FileReader(const std::string& path) : path_(path) {
                     "' is not supported (only 0)");
   if (size_ < sizeof kMagic + kRecordHeader) throw McapError(where(8) + ": the file ends before the Header record");
   const std::vector<uint8_t> hh = read_at(8, kRecordHeader);
-  uint64_t hlen = 0;
-  for (int k = 0; k < 8; ++k) hlen |= static_cast<uint64_t>(hh[1 + static_cast<std::size_t>(k)]) << (8 * k);
+  const uint64_t hlen = record_length(hh.data());
   if (hh[0] != kHeader) throw McapError(where(8) + ": expected the Header record, found opcode " + std::to_string(hh[0]));
   if (hlen > size_ - 8 - kRecordHeader) throw McapError(where(8) + ": the Header record runs past the end of the file");
   {
     const std::vector<uint8_t> c = read_at(8 + kRecordHeader, hlen);
-    const std::function<std::string(std::size_t)> w = [&](std::size_t i) { return where(8 + kRecordHeader + i) + " (Header)"; };
-    In in{c.data(), c.size(), 0, w};
+    In in{c.data(), c.size(), 0, Origin{path_, "Header", 8 + kRecordHeader}};
     profile_ = in.str();
     library_ = in.str();
   }
@@ -516,8 +539,7 @@ FileReader::FileReader(const std::string& path) : path_(path) {
     const bool magic_ok = std::equal(tail.end() - 8, tail.end(), kMagic);
     if (magic_ok && tail[0] == kFooter) {
       const uint64_t footer_offset = size_ - kFooterRecord - sizeof kMagic;
-      const std::function<std::string(std::size_t)> w = [&](std::size_t i) { return where(footer_offset + i) + " (Footer)"; };
-      In in{tail.data(), tail.size(), 1, w};
+      In in{tail.data(), tail.size(), 1, Origin{path_, "Footer", footer_offset}};
       const uint64_t len = in.u64();
       const uint64_t summary_start = in.u64();
       const uint64_t summary_offset_start = in.u64();
@@ -566,19 +588,14 @@ void FileReader::parse_records(const uint8_t* p, std::size_t n, uint64_t base_of
     if (n - i < kRecordHeader)
       throw McapError(where(in_chunk ? base_offset : base_offset + i) + ": a record header cut off" + inside);
     const uint8_t op = p[i];
-    uint64_t len = 0;
-    for (int k = 0; k < 8; ++k) len |= static_cast<uint64_t>(p[i + 1 + static_cast<std::size_t>(k)]) << (8 * k);
+    const uint64_t len = record_length(p + i);
     if (len > n - i - kRecordHeader)
       throw McapError(where(in_chunk ? base_offset : base_offset + i) + ": a " + op_name(op) + " record of " +
                       std::to_string(len) + " bytes runs past its end" + inside);
     const uint8_t* c = p + i + kRecordHeader;
-    const std::size_t record_at = i;
-    const std::function<std::string(std::size_t)> w = [&](std::size_t k) {
-      return in_chunk ? where(base_offset) + " (" + op_name(op) + " at byte " + std::to_string(record_at + kRecordHeader + k) +
-                            " of the chunk's records)"
-                      : where(base_offset + record_at + kRecordHeader + k) + " (" + op_name(op) + ")";
-    };
-    In in{c, static_cast<std::size_t>(len), 0, w};
+    const Origin origin = in_chunk ? Origin{path_, op_name(op), i + kRecordHeader, base_offset}
+                                   : Origin{path_, op_name(op), base_offset + i + kRecordHeader};
+    In in{c, static_cast<std::size_t>(len), 0, origin};
     if (op == kSchema) {
       Schema s;
       s.id = in.u16();
@@ -614,18 +631,15 @@ std::vector<uint8_t> FileReader::chunk_records(uint64_t offset, uint64_t* start,
                                                std::string* compression) const {
   const std::vector<uint8_t> h = read_at(offset, kRecordHeader);
   if (h[0] != kChunk) throw McapError(where(offset) + ": expected a Chunk record, found opcode " + std::to_string(h[0]));
-  uint64_t len = 0;
-  for (int k = 0; k < 8; ++k) len |= static_cast<uint64_t>(h[1 + static_cast<std::size_t>(k)]) << (8 * k);
-  const std::vector<uint8_t> c = read_at(offset + kRecordHeader, len);
-  const std::function<std::string(std::size_t)> w = [&](std::size_t k) { return where(offset + kRecordHeader + k) + " (Chunk)"; };
-  In in{c.data(), c.size(), 0, w};
+  const std::vector<uint8_t> c = read_at(offset + kRecordHeader, record_length(h.data()));
+  In in{c.data(), c.size(), 0, Origin{path_, "Chunk", offset + kRecordHeader}};
   const uint64_t s = in.u64(), e = in.u64(), uncompressed = in.u64();
   const uint32_t crc = in.u32();
   const std::string comp = in.str();
   const uint64_t records = in.u64();
-  if (records > c.size() - in.i) throw McapError(w(in.i) + ": records of " + std::to_string(records) + " bytes run past the chunk");
+  if (records > c.size() - in.i) throw McapError(in.where(in.i) + ": records of " + std::to_string(records) + " bytes run past the chunk");
   if (uncompressed > kMaxChunkBytes)
-    throw McapError(w(0) + ": declares " + std::to_string(uncompressed) + " uncompressed bytes (more than 2 GiB refused)");
+    throw McapError(in.where(0) + ": declares " + std::to_string(uncompressed) + " uncompressed bytes (more than 2 GiB refused)");
   std::vector<uint8_t> out = decompress(comp, c.data() + in.i, static_cast<std::size_t>(records), uncompressed,
                                         where(offset) + " (Chunk)");
   if (crc != 0) {
@@ -654,15 +668,11 @@ void FileReader::read_summary(uint64_t summary_start, uint64_t summary_end, uint
   while (i < b.size()) {
     if (b.size() - i < kRecordHeader) throw McapError(where(summary_start + i) + ": a summary record header cut off");
     const uint8_t op = b[i];
-    uint64_t len = 0;
-    for (int k = 0; k < 8; ++k) len |= static_cast<uint64_t>(b[i + 1 + static_cast<std::size_t>(k)]) << (8 * k);
+    const uint64_t len = record_length(b.data() + i);
     if (len > b.size() - i - kRecordHeader)
       throw McapError(where(summary_start + i) + ": a " + op_name(op) + " record runs past the summary");
     const uint64_t at = summary_start + i;
-    const std::function<std::string(std::size_t)> w = [&](std::size_t k) {
-      return where(at + kRecordHeader + k) + " (" + op_name(op) + ")";
-    };
-    In in{b.data() + i + kRecordHeader, static_cast<std::size_t>(len), 0, w};
+    In in{b.data() + i + kRecordHeader, static_cast<std::size_t>(len), 0, Origin{path_, op_name(op), at + kRecordHeader}};
     if (op == kSchema || op == kChannel) {
       parse_records(b.data() + i, kRecordHeader + static_cast<std::size_t>(len), at, false, [](Message&&) {});
     } else if (op == kStatistics) {
@@ -687,12 +697,12 @@ void FileReader::read_summary(uint64_t summary_start, uint64_t summary_end, uint
       in.u64();  // message index length
       compressions_.insert(in.str());
       if (r.offset < data_start_ || r.offset > summary_start || length > summary_start - r.offset)
-        throw McapError(w(0) + ": points at a chunk outside the data section (byte " + std::to_string(r.offset) + ")");
+        throw McapError(in.where(0) + ": points at a chunk outside the data section (byte " + std::to_string(r.offset) + ")");
       chunks_.push_back(r);
     } else if (op == kMetadataIndex) {
       const uint64_t offset = in.u64(), length = in.u64();
       if (offset < data_start_ || offset > summary_start || length > summary_start - offset || length < kRecordHeader)
-        throw McapError(w(0) + ": points at a metadata record outside the data section");
+        throw McapError(in.where(0) + ": points at a metadata record outside the data section");
       const std::vector<uint8_t> r = read_at(offset, length);
       if (r[0] != kMetadata) throw McapError(where(offset) + ": expected a Metadata record, found opcode " + std::to_string(r[0]));
       parse_records(r.data(), r.size(), offset, false, [](Message&&) {});
@@ -721,8 +731,7 @@ void FileReader::scan_data_section() {
     }
     const std::vector<uint8_t> h = read_at(off, kRecordHeader);
     const uint8_t op = h[0];
-    uint64_t len = 0;
-    for (int k = 0; k < 8; ++k) len |= static_cast<uint64_t>(h[1 + static_cast<std::size_t>(k)]) << (8 * k);
+    const uint64_t len = record_length(h.data());
     if (len > size_ - off - kRecordHeader) {
       damage_ = where(off) + ": a " + std::string(op_name(op)) + " record of " + std::to_string(len) +
                 " bytes runs past the end of the file (cut off while recording?)";

@@ -138,4 +138,13 @@ std::vector<std::string> package_types(const Schema& schema, const std::string& 
   return out;
 }
 
+std::string known_definition(const Schema& schema, const std::string& scoped_name) {
+  if (!schema.find(scoped_name)) return {};
+  try {
+    return ros_msg_definition(schema, scoped_name);
+  } catch (const IdlError&) {
+    return {};
+  }
+}
+
 }  // namespace vlrr::idl

@@ -28,6 +28,10 @@ std::string ros_msg_text(const Schema& schema, const std::string& scoped_name);
 // "MSG: pkg/Name".
 std::string ros_msg_definition(const Schema& schema, const std::string& scoped_name);
 
+// ros_msg_definition of a type the schema declares ("nav_msgs::msg::dds_::Odometry_"); "" for
+// one it does not, or one without a .msg form (what a bag or a bridge carries as "unknown").
+std::string known_definition(const Schema& schema, const std::string& scoped_name);
+
 // The structs of one package ("vlrr_msgs::msg::dds_::..."), sorted.
 std::vector<std::string> package_types(const Schema& schema, const std::string& package);
 

@@ -142,17 +142,6 @@ fdds::Topic* raw_topic(fdds::DomainParticipant* p, const std::string& dds_name, 
   return t;
 }
 
-// The full .msg definition of a type idl/ declares (an MCAP bag's schema); "" for others.
-std::string definition_of(const std::string& dds_type) {
-  const idl::Schema& schema = idl::Schema::builtin();
-  if (!schema.find(dds_type)) return {};
-  try {
-    return idl::ros_msg_definition(schema, dds_type);
-  } catch (const std::exception&) {
-    return {};  // a type without a .msg form: recorded without a definition
-  }
-}
-
 std::string ros_type_of(const std::string& dds_type) {
   const std::string t = topics::ros_type_name(dds_type);
   return t.empty() ? dds_type : t;
@@ -200,7 +189,7 @@ class Subscriptions {
     info.name = ros_name;
     info.type = ros_type_of(dds_type);
     info.offered_qos_profiles = bag::qos_profiles_to_yaml(offers);
-    info.message_definition = definition_of(dds_type);
+    info.message_definition = idl::known_definition(idl::Schema::builtin(), dds_type);  // MCAP schema
     auto s = std::make_unique<Sub>();
     s->recorder = &recorder_;
     s->index = recorder_.add_topic(info);

@@ -34,7 +34,7 @@ struct Client {
 }  // namespace
 
 struct Server::Impl {
-  explicit Impl(ServerOptions o) : options(std::move(o)), retry(ws_io()), coalesce(ws.get_io_service()) {}
+  explicit Impl(ServerOptions o) : options(std::move(o)), retry(ws_io()) {}
 
   asio::io_service& ws_io() {
     ws.init_asio();
@@ -44,7 +44,6 @@ struct Server::Impl {
   ServerOptions options;
   WsServer ws;
   asio::steady_timer retry;
-  asio::steady_timer coalesce;  // the short wait that gathers a burst of frames into one write
   std::thread thread;
   std::mutex stop_mutex;
   std::condition_variable stopped_cv;
@@ -232,7 +231,6 @@ Server::~Server() {
     websocketpp::lib::error_code ec;
     m.ws.stop_listening(ec);
     m.retry.cancel();
-    m.coalesce.cancel();
     std::vector<Hdl> hs;
     {
       std::lock_guard<std::mutex> l(m.mutex);
@@ -288,21 +286,7 @@ void Server::publish(uint32_t channel_id, uint64_t timestamp_ns, const uint8_t* 
       queued = true;
     }
   }
-  // With coalesce_us, the first frame of a burst (a simulator step brings truth, mocap,
-  // odometry, TF, the proposal and the approved command within a millisecond) arms a short
-  // wait and the whole burst leaves in one write: one socket-thread wake-up per burst, not
-  // per frame. Off by default: on this VM its effect was smaller than the run-to-run noise.
-  if (!queued || m.drain_posted.exchange(true)) return;
-  if (m.options.coalesce_us == 0) {
-    asio::post(m.ws.get_io_service(), [&m] { m.drain(); });
-    return;
-  }
-  asio::post(m.ws.get_io_service(), [&m] {
-    m.coalesce.expires_after(std::chrono::microseconds(m.options.coalesce_us));
-    m.coalesce.async_wait([&m](const asio::error_code& ec) {
-      if (!ec) m.drain();
-    });
-  });
+  if (queued && !m.drain_posted.exchange(true)) asio::post(m.ws.get_io_service(), [&m] { m.drain(); });
 }
 
 ServerStats Server::stats() const {

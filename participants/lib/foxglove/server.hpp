@@ -32,7 +32,6 @@ struct ServerOptions {
   std::size_t max_queue_bytes = 16u << 20;      // per client
   std::size_t max_socket_buffer_bytes = 1u << 20;  // per client: beyond this, frames wait in the queue
   std::size_t max_incoming_bytes = 64u << 10;   // a client frame larger than this closes the connection
-  uint32_t coalesce_us = 0;  // [us] > 0: a burst of frames gathered this long leaves in one write
 };
 
 struct ClientStats {
