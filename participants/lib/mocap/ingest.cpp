@@ -117,6 +117,11 @@ bool MocapIngest::on_datagram(const std::uint8_t* data, std::size_t size, double
     health_.on_body_occluded();
     return false;
   }
+  // Until the time base is known (the first ~50 ms of a Vicon stream of unknown rate run on
+  // receive times), no twist: two datagrams of the start-up burst 0.1 ms apart made 12 m/s of
+  // a millimetre of noise, and the monitor's hold braked the hovering vehicle into a stand
+  // (seen over DDS). The pose flows; the velocity starts from the first frame-timed pair.
+  if (!(cfg_.stream_rate_hz > 0 || source_time_s || measured_rate_hz_ > 0)) estimator_.reset();
   if (!estimator_.update(t_s, pose.p_W, pose.q_WB)) {
     health_.on_body_occluded();  // non-finite after conversion: treat as not seen
     return false;

@@ -171,6 +171,28 @@ TEST(MocapIngest, GivenViconBurstsOfUnknownRateWhenIngestedThenRateMeasuredAndVe
   EXPECT_LT(late_w, 0.01 * kW.norm()) << "worst rate error after 2.2 s";
 }
 
+// GIVEN a hovering body on a Vicon stream of unknown rate whose first eight datagrams arrive
+// together (the start-up burst: the socket filled before the ingest read it) with a millimetre
+// of noise WHEN ingested THEN no velocity comes of the burst: zero until the rate is measured,
+// then the noise over a frame time. On receive times the burst read 12 m/s (over DDS the
+// monitor braked the hovering vehicle on it, into a stand).
+TEST(MocapIngest, GivenStartUpBurstOfUnknownRateWhenIngestedThenNoVelocitySpike) {
+  MocapIngest in(vicon_config(0.0));
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.001);
+  double worst = 0;
+  for (std::uint32_t k = 0; k < 100; ++k) {  // 0.5 s of a 200 Hz stream
+    BodyPose p = quad_at(0.0);
+    p.p_W += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    const double t_rx = k < 8 ? 2e-4 * k : 0.005 * k;  // the burst: 0.2 ms apart
+    ASSERT_TRUE(feed(in, encode_vicon(1000 + k, {p}), t_rx)) << k;
+    worst = std::max(worst, in.output().state.v_W.norm());
+  }
+  EXPECT_GT(in.measured_rate_hz(), 0.0);
+  EXPECT_LT(worst, 1.0) << "velocity of a hovering body, noise 1 mm";
+  EXPECT_TRUE(in.output().state.twist_valid);
+}
+
 TEST(MocapIngest, GivenNatNetStreamWithTrailerTimestampsWhenRateUnknownThenVelocityFromSourceTime) {
   MocapConfig c;
   c.source = "natnet";
