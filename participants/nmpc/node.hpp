@@ -53,10 +53,7 @@ class NmpcNode {
     return std::make_unique<NmpcController>(realtime(cfg.nmpc), cfg.vehicle);
   }
   // A node runs in real time: its control loop never waits for the planner.
-  static NmpcParams realtime(NmpcParams p) {
-    p.reference.plan_async = true;
-    return p;
-  }
+  static NmpcParams realtime(const NmpcParams& p) { return realtime_params(p); }
   control::ControllerNode node_;
 };
 

@@ -128,6 +128,12 @@ SafetyMonitorNode::SafetyMonitorNode(const NodeContext& ctx, const SafetyNodeCon
     spdlog::info("dead-man on: the operator's heartbeat missing {} s holds, {} s more lands",
                  cfg_.safety.deadman_timeout_s, cfg_.safety.deadman_land_after_s);
   spdlog::info("safety monitor: approved commands at >= {} Hz", cfg_.node.output_rate_hz);
+  if (!cfg_.node.trace_csv.empty()) {
+    trace_.open(cfg_.node.trace_csv);
+    if (!trace_) throw ConfigError("node.trace_csv: cannot write '" + cfg_.node.trace_csv + "'");
+    trace_ << "t_s,state,reasons,source,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,plan_t_s,plan_error_m,plan_error_mps,"
+              "odom_age_ms,proposal_age_ms,u0_N,u1_N,u2_N,u3_N\n";
+  }
   thread_ = std::thread([this] { loop(); });
 }
 
@@ -177,6 +183,14 @@ void SafetyMonitorNode::loop() {
     const OperatorOverride op = monitor_.operator_override();
     // Approved: the controller's own name (traceable in bags); fallback: "fallback:<mode>".
     const std::string source = out.from_proposal ? proposal_source_ : out.source;
+    if (trace_.is_open()) {
+      const models::State& x = monitor_.estimate();
+      trace_ << fmt::format("{:.4f},{},{},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.1f},{:.1f},"
+                            "{:.3f},{:.3f},{:.3f},{:.3f}\n",
+                            seconds(now_ns), state_name(st.state), st.reason_text, source, x[0], x[1], x[2], x[models::kV],
+                            x[models::kV + 1], x[models::kV + 2], st.plan_t_s, st.plan_error_m, st.plan_error_mps, st.odom_age_ms,
+                            st.proposal_age_ms, out.u_N[0], out.u_N[1], out.u_N[2], out.u_N[3]);
+    }
     last_out = clock::now();
     lock.unlock();
     approved_->write(convert::to_motor_command(out.u_N, now_ns, seq++, source));

@@ -13,6 +13,7 @@
 
 #include <atomic>
 #include <condition_variable>
+#include <fstream>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -30,10 +31,14 @@ namespace vlrr::safety {
 struct MonitorNodeParams {
   double output_rate_hz = 100.0;  // [Hz] approved commands at least this often
   double status_rate_hz = 10.0;   // [Hz] SafetyStatus
+  // A CSV of every tick's decision (time, state, reasons, source, the estimate, the plan
+  // being followed, the motor forces sent); empty: none. For finding why a flight vetoed.
+  std::string trace_csv;
   template <class V>
   void visit(V& v) {
     v("output_rate_hz", output_rate_hz, in_range(10.0, 2000.0));
     v("status_rate_hz", status_rate_hz, in_range(0.1, 1000.0));
+    v("trace_csv", trace_csv);
   }
 };
 
@@ -68,6 +73,7 @@ class SafetyMonitorNode {
   bool new_proposal_ = false;
   std::string proposal_source_;  // the controller's name, carried onto approved proposals
   std::atomic<bool> stop_{false};
+  std::ofstream trace_;  // node.trace_csv
   std::thread thread_;
 };
 

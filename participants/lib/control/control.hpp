@@ -95,6 +95,8 @@ struct PlannedTrajectory {
   bool ok = true;
   std::string status;
   double planned_s = 0.0;  // [s] plan time the last target is passed at
+  double latency_s = 0.0;  // [s] controller time from asking for the plan to flying it
+  std::string why;         // why it was planned ("mission", "replan: 0.62 m off", ...)
   std::vector<double> t_s;
   std::vector<models::State> x;
   std::vector<models::Input> u;

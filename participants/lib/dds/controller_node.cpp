@@ -105,6 +105,11 @@ void ControllerNode::loop() {
     // A new plan goes out before the first proposal that flies it.
     if (auto plan = controller_->planned_trajectory(); plan && plan != shared_plan) {
       shared_plan = plan;
+      if (plan->ok)
+        spdlog::info("trajectory {} ({}): {:.2f} s to the last target, flown {:.0f} ms after it was asked for",
+                     plan->id, plan->why, plan->planned_s, plan->latency_s * 1e3);
+      else
+        spdlog::warn("trajectory {} ({}): {}; holding", plan->id, plan->why, plan->status);
       trajectory_->write(convert::to_trajectory(*plan, now_ns, plan_id_));
     }
     proposed_->write(convert::to_motor_command(u, now_ns, seq++, controller_->name()));

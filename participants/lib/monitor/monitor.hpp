@@ -130,6 +130,8 @@ class SafetyMonitor {
   MonitorState state() const { return state_; }
   const Counters& counters() const { return status_.counters; }
   const Rules& rules() const { return rules_; }
+  // The state the last tick judged from (odometry propagated to its time, or dead-reckoned).
+  const models::State& estimate() const { return x_est_; }
   // The fallback's hold point (BRAKE / WAITING hold).
   const Eigen::Vector3d& hold_point() const { return fallback_.hold_point(); }
   // Back to WAITING (after LANDED, for a new flight).

@@ -24,6 +24,10 @@ using models::kP;
 constexpr double kMinReplanIntervalS = 0.5;
 // A plan that found no solution is asked for again after this, from where the vehicle is.
 constexpr double kRetryNoSolutionS = 1.0;
+// replan_lead_s applies above this speed (a hovering vehicle's plan is flown when ready).
+constexpr double kLeadMinSpeedMps = 0.5;
+constexpr double kLeadMaxAgeS = 0.05;         // [s] the OCP's prediction at most this old
+constexpr double kLeadMaxStartErrorM = 0.2;   // [m] ... and starting this near the vehicle
 // A plan with no solution is tried once more with targets passed within this [m].
 constexpr double kRelaxedPassToleranceM = 0.10;
 
@@ -71,13 +75,40 @@ void NmpcController::set_mission(const control::Mission& mission, const models::
   shared_plan_.reset();
   hold_only_ = false;
   replans_ = 0;
+  plan_why_ = "mission";
   ++plan_generation_;  // a plan still in flight is for the old mission
   interim_ = false;
   plan_pending_ = params_.reference.mode == "trajectory";
 }
 
-bool NmpcController::plan_trajectory(double t_s, const models::State& x) {
+// The OCP plan's state at controller time t (linear between its nodes; t within the plan).
+static models::State plan_state_at(const Plan& plan, double t) {
+  const double s = std::clamp((t - plan.t0_s) / plan.dt_s, 0.0, static_cast<double>(plan.x.size() - 1));
+  const std::size_t k = std::min(static_cast<std::size_t>(s), plan.x.size() - 2);
+  const double a = s - static_cast<double>(k);
+  models::State x = (1.0 - a) * plan.x[k] + a * plan.x[k + 1];
+  models::normalize_quaternion(x);
+  return x;
+}
+
+bool NmpcController::plan_trajectory(double t_s, const models::State& x_now) {
   if (plan_future_.valid()) return false;  // one plan in flight at a time
+  // Replanning in flight (plan_async): from the OCP's prediction replan_lead_s ahead.
+  double lead = 0.0;
+  models::State x = x_now;
+  const Plan& ocp_plan = solver_->plan();
+  // Only a fresh prediction that starts near the vehicle (an unusable solve leaves an older one).
+  if (params_.reference.plan_async && params_.reference.replan_lead_s > 0 &&
+      x_now.segment<3>(models::kV).norm() > kLeadMinSpeedMps && ocp_plan.valid() && ocp_plan.x.size() >= 2 &&
+      t_s - ocp_plan.t0_s <= kLeadMaxAgeS &&
+      (ocp_plan.x.front().segment<3>(kP) - x_now.segment<3>(kP)).norm() <= kLeadMaxStartErrorM) {
+    const double end = ocp_plan.t0_s + ocp_plan.dt_s * static_cast<double>(ocp_plan.x.size() - 1);
+    lead = std::min(params_.reference.replan_lead_s, end - t_s);
+    if (lead > 0 && plan_state_at(ocp_plan, t_s + lead).allFinite())
+      x = plan_state_at(ocp_plan, t_s + lead);
+    else
+      lead = 0.0;
+  }
   planner::Problem p;
   p.start = x;
   const auto& ordered = sequencer_.ordered();
@@ -94,7 +125,10 @@ bool NmpcController::plan_trajectory(double t_s, const models::State& x) {
     judge = safety::plan_certifier(sp, vehicle_, mission_.obstacles, pp.certify_tracking_margin_m);
   }
   if (!params_.reference.plan_async) {
-    use_plan(plan_with_fallback(p, pp, vehicle_, judge), t_s, x);
+    const auto w0 = std::chrono::steady_clock::now();
+    planner::PlanResult r = plan_with_fallback(p, pp, vehicle_, judge);
+    plan_latency_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+    use_plan(std::move(r), t_s, x);
     return true;
   }
   // Everything by value: the worker shares nothing with the control loop. It runs at a
@@ -110,7 +144,8 @@ bool NmpcController::plan_trajectory(double t_s, const models::State& x) {
       told = true;
     });
   });
-  plan_t_req_s_ = t_s;
+  plan_t_req_s_ = t_s + lead;
+  plan_lead_s_ = lead;
   plan_x_req_ = x;
   plan_future_generation_ = plan_generation_;
   return true;
@@ -130,10 +165,13 @@ bool NmpcController::adopt_plan(double t_s, const models::State& x) {
       return false;
     }
     pm.full = pm.point_mass;
+    plan_latency_s_ = t_s - plan_t_req_s_ + plan_lead_s_;
     use_plan(std::move(pm), plan_t_req_s_, plan_x_req_);
     interim_ = !hold_only_;
     return true;
   }
+  // Planned from a predicted state: flown from the time it predicted (the old plan until then).
+  if (t_s < plan_t_req_s_ && plan_future_generation_ == plan_generation_) return false;
   point_mass_future_ = {};
   planner::PlanResult r;
   try {
@@ -150,11 +188,13 @@ bool NmpcController::adopt_plan(double t_s, const models::State& x) {
   }
   const bool interim = interim_;
   interim_ = false;
+  plan_latency_s_ = t_s - plan_t_req_s_ + plan_lead_s_;
   if (interim && r.ok()) {
     if (swap_in_full(r, x)) return true;
     // The vehicle is too far from the full plan: plan again from here, flying the point
     // mass (then the new one) meanwhile.
     ++replans_;
+    plan_why_ = "replan: the vehicle too far from the full plan";
     interim_ = plan_trajectory(t_s, x);
     return false;
   }
@@ -192,6 +232,8 @@ void NmpcController::share_plan() {
   if (!planned_.ok())
     t->status = std::string(planner::plan_status_text(planned_.status)) + ": " + planned_.reason;
   t->planned_s = planned_.planned_s;
+  t->latency_s = plan_latency_s_;
+  t->why = plan_why_;
   shared_plan_ = std::move(t);
 }
 
@@ -228,8 +270,10 @@ void NmpcController::trajectory_reference(double t_s, const models::State& x) {
     // No solution from where it was (e.g. a replan at speed): asked again from here, at
     // most every kRetryNoSolutionS, while targets are left.
     if (hold_only_ && planned_.status == planner::PlanStatus::kNoSolution && !sequencer_.complete() &&
-        t_s - traj_t0_s_ >= kRetryNoSolutionS && plan_trajectory(t_s, x))
-      ++replans_;
+        t_s - traj_t0_s_ >= kRetryNoSolutionS) {
+      plan_why_ = "retry: no solution from where it was";
+      if (plan_trajectory(t_s, x)) ++replans_;
+    }
     hold_reference();
     return;
   }
@@ -256,6 +300,10 @@ void NmpcController::trajectory_reference(double t_s, const models::State& x) {
   if (!sequencer_.complete() && (off > params_.reference.replan_distance_m || t_rel >= tr.duration_s() - 1e-3) &&
       t_s - traj_t0_s_ >= kMinReplanIntervalS && !plan_future_.valid()) {
     ++replans_;
+    plan_why_ = off > params_.reference.replan_distance_m
+                    ? "replan: " + std::to_string(static_cast<int>(std::lround(off * 100))) + " cm off the reference"
+                    : "replan: the trajectory ended with " + std::to_string(sequencer_.total() - sequencer_.reached()) +
+                          " target(s) left";
     plan_trajectory(t_s, x);  // async: the current trajectory is flown until the new one is ready
     if (hold_only_ || planned_.full.empty()) {
       hold_reference();
@@ -276,6 +324,12 @@ void NmpcController::trajectory_reference(double t_s, const models::State& x) {
     R.p_W[static_cast<std::size_t>(k)] = xr.segment<3>(kP);
     if (k < N) R.u[static_cast<std::size_t>(k)] = t.input_at(tk);
   }
+  if (params_.reference.pass_weight > 1.0)
+    for (const double pass : planned_.full.pass_t_s) {
+      const double k = (pass - tau_s_) / dt;
+      if (k < 0.5 || k > N + 0.5) continue;
+      R.position_scale[static_cast<std::size_t>(std::lround(k))] = params_.reference.pass_weight;
+    }
 }
 
 void NmpcController::build_reference(double t_s, const models::State& x) {

@@ -84,6 +84,9 @@ class NmpcController : public control::Controller {
   bool hold_only_ = false;     // the mission cannot be flown: hover where it was set
   std::string hold_text_;      // ... and why (in every status while holding)
   int replans_ = 0;
+  std::string plan_why_;       // why the plan in flight (or last adopted) was asked for
+  double plan_latency_s_ = 0;  // controller time from that request to its adoption
+  double plan_lead_s_ = 0;     // replan_lead_s of the plan in flight (0: from the request's state)
   std::shared_ptr<const control::PlannedTrajectory> shared_plan_;  // planned_, sampled every 10 ms
   std::uint32_t plan_ids_ = 0;
   // plan_async: at most one plan in flight, asked for at plan_t_req_s_ from plan_x_req_;

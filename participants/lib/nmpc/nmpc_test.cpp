@@ -319,6 +319,19 @@ INSTANTIATE_TEST_SUITE_P(Presets, NlpDerivatives,
                                          DerivCase{"default", "bounds", "gauss_newton"}),
                          case_name);
 
+// GIVEN each preset WHEN made real-time (the DDS node) THEN it plans on a worker and no solve
+// may take longer than a warm one's cap: a cold solve of 0.5 s stalled the loop over DDS.
+TEST(NmpcParams, GivenPresetWhenMadeRealtimeThenPlansAsyncAndColdSolvesCappedAsWarm) {
+  for (const auto& name : nmpc_preset_names()) {
+    const NmpcParams lockstep = nmpc_preset(name);
+    const NmpcParams rt = realtime_params(lockstep);
+    EXPECT_TRUE(rt.reference.plan_async) << name;
+    EXPECT_LE(rt.solver.max_cpu_time_cold_s, rt.solver.max_cpu_time_s) << name;
+    EXPECT_EQ(rt.solver.max_cpu_time_s, lockstep.solver.max_cpu_time_s) << name;
+    EXPECT_FALSE(lockstep.reference.plan_async) << name << ": lockstep flights plan synchronously";
+  }
+}
+
 TEST(Nlp, GivenLimitedMemoryHessianWhenSizedThenNoHessianEntries) {
   NmpcParams p = nmpc_preset("paper");
   p.solver.hessian = "limited_memory";
@@ -840,6 +853,85 @@ TEST(Controller, GivenTrajectoryModeWhenMissionSetThenTheReferenceIsThePlannedTr
   models::State want = by_clock.planned().full.state_at(0.05);
   models::normalize_quaternion(want);
   EXPECT_LT((by_clock.reference().x.front() - want).norm(), 1e-9);
+}
+
+// GIVEN reference.pass_weight WHEN a target's pass is within the horizon THEN the node
+// nearest it weighs pass_weight times q_position, and every other node once.
+TEST(Controller, GivenPassWeightWhenATargetPassIsInTheHorizonThenThatNodeWeighsMore) {
+  const models::VehicleParams vp;
+  for (const double w : {1.0, 5.0}) {
+    NmpcParams p = uncapped(nmpc_preset("fast"));
+    p.reference.pass_weight = w;
+    NmpcController ctl(p, vp);
+    const models::State x0 = models::hover_state(Eigen::Vector3d(0.0, 0.0, 1.0));
+    ctl.set_mission(one_target_mission(), x0);
+    ctl.update(0.0, x0);
+    ASSERT_TRUE(ctl.planned().ok()) << ctl.planned().reason;
+    ASSERT_EQ(ctl.planned().full.pass_t_s.size(), 1u);
+    const int N = p.ocp.N;
+    const int gate = static_cast<int>(std::lround(ctl.planned().full.pass_t_s[0] / p.ocp.dt_s));
+    ASSERT_GE(gate, 1);
+    ASSERT_LE(gate, N) << "the pass is within the horizon";
+    for (int k = 0; k <= N; ++k)
+      EXPECT_DOUBLE_EQ(ctl.reference().position_scale[static_cast<std::size_t>(k)], k == gate ? w : 1.0)
+          << "node " << k << ", pass weight " << w;
+  }
+}
+
+// GIVEN async planning with replan_lead_s WHEN the vehicle, flying, is off its reference and
+// a replan starts THEN the new plan starts at the OCP's prediction lead_s ahead and is not
+// flown before then, even when it is ready sooner.
+TEST(Controller, GivenReplanLeadWhenReplanningInFlightThenPlannedFromThePredictionAndFlownFromThen) {
+  const models::VehicleParams vp;
+  NmpcParams p = uncapped(nmpc_preset("fast"));
+  p.reference.plan_async = true;
+  p.reference.replan_lead_s = 0.6;
+  NmpcController ctl(p, vp);
+  const models::State x0 = models::hover_state(Eigen::Vector3d(0.0, 0.0, 1.0));
+  ctl.set_mission(one_target_mission(), x0);
+  double t = 0.0;
+  ctl.update(t, x0);
+  for (int i = 0; i < 3000 && ctl.planned().full.empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    ctl.update(t += 0.001, x0);  // the vehicle hovers: the first plan is flown when ready
+  }
+  ASSERT_TRUE(ctl.planned().ok()) << ctl.planned().reason;
+  const auto first = ctl.planned_trajectory();
+  // 0.6 s later, flying at 2 m/s 0.4 m off the reference (no replan yet: the OCP's
+  // prediction starts there), then 0.55 m off: a replan.
+  models::State off = x0;
+  off.segment<3>(kP) += Eigen::Vector3d(-0.4, 0.0, 0.0);
+  off.segment<3>(models::kV) = Eigen::Vector3d(0.0, 2.0, 0.0);
+  const int replans = ctl.replans();
+  t += 0.6;
+  for (int i = 0; i < 5; ++i) ctl.update(t += 0.01, off);
+  ASSERT_EQ(ctl.replans(), replans) << ctl.status().text;
+  ASSERT_TRUE(ctl.last_solve().usable) << ctl.last_solve().text;
+  const Plan ocp = ctl.solver().plan();  // the prediction it plans from
+  off.segment<3>(kP) += Eigen::Vector3d(-0.15, 0.0, 0.0);
+  ctl.update(t += 0.01, off);
+  ASSERT_EQ(ctl.replans(), replans + 1) << ctl.status().text;
+  const double t_req = t;
+  const double s = (t_req + 0.6 - ocp.t0_s) / ocp.dt_s;
+  const std::size_t k = static_cast<std::size_t>(s);
+  ASSERT_LT(k + 1, ocp.x.size());
+  const Eigen::Vector3d predicted = (1 - (s - k)) * ocp.x[k].segment<3>(kP) + (s - k) * ocp.x[k + 1].segment<3>(kP);
+  // The loop's clock runs slowly against the worker's wall time: the plan is ready long
+  // before the controller's t_req + 0.6.
+  while (ctl.planned_trajectory() == first && t < t_req + 5.0) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    ctl.update(t += 0.002, off);
+    if (ctl.planned_trajectory() == first) continue;
+    EXPECT_GE(t, t_req + 0.6 - 1e-9) << "flown before the time it was planned for";
+  }
+  ASSERT_NE(ctl.planned_trajectory(), first) << "no new plan";
+  ASSERT_TRUE(ctl.planned().ok()) << ctl.planned().reason;
+  EXPECT_LT((ctl.planned().full.x.front().segment<3>(kP) - predicted).norm(), 1e-6);
+  EXPECT_GT((ctl.planned().full.x.front().segment<3>(kP) - off.segment<3>(kP)).norm(), 0.1)
+      << "planned from the prediction, not from the state of the request";
+  EXPECT_NEAR(ctl.planned_trajectory()->latency_s, t - t_req, 1e-9);
+  EXPECT_NE(ctl.planned_trajectory()->why.find("cm off the reference"), std::string::npos)
+      << ctl.planned_trajectory()->why;
 }
 
 // A real-time node plans on a worker thread: the control loop answers at once (a hover

@@ -1,5 +1,7 @@
 #include "participants/lib/nmpc/params.hpp"
 
+#include <algorithm>
+
 namespace vlrr::nmpc {
 
 void OcpParams::validate(const ConfigPath& at) const {
@@ -83,9 +85,17 @@ NmpcParams fast_preset() {
   p.ocp.terminal_factor = 2.0;
   p.ocp.obstacle_gain = 0.0;
   p.planner.keep_out_margin_m = 0.20;  // 0.15 beyond the monitor's: perception error (up to 0.1 m in scene 1) and tracking at 7 m/s (0.15 grazed an obstacle over DDS; 0.25 misses a target of scene 2 and replans: 5.4 s)
-  p.planner.pass_tolerance_m = 0.05;  // tracking error up to 0.10 m still passes within the 0.15 m acceptance
-  // (0.10 here missed targets in scenes 1 and 2, and replanned; but 0.05 makes the planner
-  // fragile: 1 of 3 random scenes found no plan within 20 s, issue 18's note)
+  // The planned path passes each target within 0.02 m, so a tracking error up to 0.13 m
+  // still passes within the 0.15 m acceptance. Over DDS the error at a target's turn is
+  // 0.07-0.11 m (drag and motor lag the model lacks): at 0.05 scene 2 missed targets on its
+  // first pass in 3 of 12 flights and replanned (a plan that finds no solution at 0.02 is
+  // tried again at kRelaxedPassToleranceM). The pass nodes weigh 5x in the NMPC.
+  p.planner.pass_tolerance_m = 0.02;
+  p.reference.pass_weight = 5.0;
+  // A replan in flight starts where the OCP predicts the vehicle 0.6 s on (a replan takes
+  // 0.5-2 s on this machine, the horizon is 0.96 s); from the state of the request, the plan
+  // started where the vehicle no longer was, and replans followed one another.
+  p.reference.replan_lead_s = 0.6;
   // Certified by the monitor's own rule before it is flown, as a monitor that follows the
   // plan judges (safety.follow_plan: its fallback tracks the plan to its end at rest rather
   // than braking straight), so no stopping constraint on every node (stoppable: scene 2
@@ -104,6 +114,12 @@ NmpcParams fast_preset() {
 }  // namespace
 
 std::vector<std::string> nmpc_preset_names() { return {"paper", "default", "fast"}; }
+
+NmpcParams realtime_params(NmpcParams p) {
+  p.reference.plan_async = true;
+  p.solver.max_cpu_time_cold_s = std::min(p.solver.max_cpu_time_cold_s, p.solver.max_cpu_time_s);
+  return p;
+}
 
 NmpcParams nmpc_preset(const std::string& name) {
   if (name == "paper") return paper_preset();

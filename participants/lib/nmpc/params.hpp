@@ -216,6 +216,11 @@ struct ReferenceParams {
   // DDS node sets it; a lockstep flight plans synchronously, so it is deterministic).
   bool plan_async = false;
   int plan_nice = 10;  // the worker's nice value above the control loop's (0: the same)
+  // plan_async, replanning while flying (faster than 0.5 m/s): plan from where the vehicle
+  // will be this long from now, the OCP's own prediction (at most its horizon), and fly the
+  // new plan from then. From the state of the request instead, a plan ready a second later
+  // starts where the vehicle no longer is, and the next replan follows (0: from the request).
+  double replan_lead_s = 0.0;
   // plan_async: fly the planner's point mass (its warm start, ready in a few hundred ms) as
   // soon as it is solved, and swap the full model's plan in when that is ready, re-timed to
   // the point closest to the vehicle (replanned from where it is when that is farther than
@@ -236,6 +241,10 @@ struct ReferenceParams {
   double through_velocity_scale = 0.0;   // multiplier of q_velocity before the gate
   // Velocity weight scale while flying toward the last target (1: as q_velocity).
   double final_velocity_scale = 1.0;
+  // trajectory: multiplier of q_position at the node nearest each of the plan's target passes
+  // in the horizon (1: none). The planned path passes a target within pass_tolerance_m, but
+  // the tracking error is largest there, at the turns (drag and motor lag the model lacks).
+  double pass_weight = 1.0;
 
   template <class V>
   void visit(V& v) {
@@ -246,12 +255,14 @@ struct ReferenceParams {
     v("certify_follow", certify_follow);
     v("plan_async", plan_async);
     v("plan_nice", plan_nice, in_range(0, 19));
+    v("replan_lead_s", replan_lead_s, in_range(0.0, 5.0));
     v("point_mass_first", point_mass_first);
     v("pass_through", pass_through);
     v("capture_radius_m", capture_radius_m, greater_than(0.0));
     v("gate_weight", gate_weight, at_least(0.0));
     v("through_velocity_scale", through_velocity_scale, at_least(0.0));
     v("final_velocity_scale", final_velocity_scale, at_least(0.0));
+    v("pass_weight", pass_weight, at_least(1.0));
   }
 };
 
@@ -288,6 +299,14 @@ struct NmpcParams {
 // Q 25/5/25/5, R 0.1, penalty gain 10) and "default" (tuned for the fastest safe flights).
 // Throws ConfigError for another name.
 NmpcParams nmpc_preset(const std::string& name);
+// The settings of a controller in a real loop (the DDS node), from those of a lockstep flight:
+// it plans on a worker (reference.plan_async) and a cold solve (the first, or after
+// cold_after_failures unusable ones) is capped as a warm one. A lockstep flight can afford
+// max_cpu_time_cold_s (0.5 s); a real loop cannot: over DDS such solves stalled the proposals
+// 0.2-0.3 s, the monitor flew the vehicle meanwhile, and it was off its plan when the
+// controller came back. A capped cold solve seeds the next (solver.continue_capped), so it
+// converges over a few ticks instead.
+NmpcParams realtime_params(NmpcParams p);
 std::vector<std::string> nmpc_preset_names();
 
 // Loads `section` of a YAML file: `preset` (default "default") then overrides.
