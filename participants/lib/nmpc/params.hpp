@@ -228,6 +228,10 @@ struct ReferenceParams {
   // DDS on scene 1 (fast preset): on, 8.2 and 27.7 s with 136 and 661 vetoes (the point mass
   // turns without rate limits, which the monitor's brake cannot certify, and the control
   // loop shares the cores with the full model's solve); off, 7.7 and 7.9 s with none.
+  // Again at stop 29 (fast preset, over DDS): 2 of 4 flights stuck 60 s with 590-1472
+  // vetoes, and in one the vehicle left the arena by 1.7 m: the point mass turns at 8.7 m/s
+  // where the vehicle cannot, it falls off the monitor's tube, and the straight brake needs
+  // 3.2 m from that speed. Do not fly it without a point mass the full model can track.
   bool point_mass_first = false;
   // Fly through intermediate targets: once the previous plan passes within capture_radius_m
   // of the current target (closest node k*), nodes after k* reference the next target,
