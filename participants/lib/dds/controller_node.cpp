@@ -108,6 +108,8 @@ void ControllerNode::loop() {
       if (plan->ok)
         spdlog::info("trajectory {} ({}): {:.2f} s to the last target, flown {:.0f} ms after it was asked for",
                      plan->id, plan->why, plan->planned_s, plan->latency_s * 1e3);
+      else if (plan->status.rfind("no_targets", 0) == 0)  // the hold before the first plan, a finished mission
+        spdlog::info("trajectory {} ({}): no target; holding", plan->id, plan->why);
       else
         spdlog::warn("trajectory {} ({}): {}; holding", plan->id, plan->why, plan->status);
       trajectory_->write(convert::to_trajectory(*plan, now_ns, plan_id_));
