@@ -6,10 +6,12 @@
 #include <signal.h>
 
 #include <atomic>
+#include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <chrono>
 #include <mutex>
+#include <sstream>
 #include <thread>
 
 #include "models/params.hpp"
@@ -312,6 +314,60 @@ TEST(SafetyNode, GivenDeadManOnWhenTheHeartbeatStopsThenHoldThenLand) {
 
 // GIVEN a config with an unknown key THEN the monitor refuses to start: exit code 2 and
 // the key named.
+// GIVEN node.trace_csv WHEN the monitor passes proposals and then vetoes THEN the file has a
+// row per tick: the proposals passed (source "test") and the veto (BRAKE, its reason, the
+// fallback), with the estimate's position; an unwritable path stops the node naming the key.
+TEST(SafetyNode, GivenTraceCsvThenEveryTickDecisionIsWritten) {
+  const std::string base = "/tmp/vlrr_test_" + std::to_string(getpid()) + "_safety_trace";
+  { std::ofstream(base + ".yaml") << "node:\n  trace_csv: " << base << ".csv\n"; }
+  {
+    Process mon({"vlrr-safety-monitor", "--qos", testing::local_qos(), "--domain",
+                 std::to_string(testing::test_domain()), "--config", base + ".yaml"});
+    Rig rig;
+    rig.send_plan_with_obstacle_at(1.0, 0.0);
+    ASSERT_TRUE(testing::eventually([&] { return rig.last_source() == "test"; }, 20.0)) << mon.err();
+    {
+      std::lock_guard<std::mutex> l(rig.feed_m);
+      rig.x = models::hover_state(Eigen::Vector3d(0.2, 0.0, 1.0));
+      rig.x.segment<3>(models::kV) = Eigen::Vector3d(4.0, 0.0, 0.0);
+    }
+    ASSERT_TRUE(testing::eventually([&] { return rig.last_source().rfind("fallback", 0) == 0; }, 5.0));
+    mon.signal(SIGTERM);
+    ASSERT_TRUE(mon.wait(5.0));
+    EXPECT_EQ(mon.exit_code(), 0) << mon.err();
+  }
+  std::ifstream in(base + ".csv");
+  std::string line;
+  ASSERT_TRUE(std::getline(in, line));
+  EXPECT_EQ(line.rfind("t_s,state,reasons,source,x_m,", 0), 0u) << line;
+  int passed = 0, vetoed = 0, rows = 0;
+  while (std::getline(in, line)) {
+    ++rows;
+    if (line.find(",PASS,,test,") != std::string::npos) ++passed;
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) f.push_back(c);
+    ASSERT_GE(f.size(), 19u) << line;
+    // The estimate is the odometry brought forward to the tick: near (0.2, 0, 1) at 4 m/s.
+    if (f[1] == "BRAKE" && f[2].find("KEEP_OUT") != std::string::npos && f[3].rfind("fallback:", 0) == 0 &&
+        std::abs(std::stod(f[4]) - 0.2) < 0.15 && std::abs(std::stod(f[6]) - 1.0) < 0.05 &&
+        std::abs(std::stod(f[7]) - 4.0) < 0.5)
+      ++vetoed;
+  }
+  EXPECT_GT(passed, 0);
+  EXPECT_GT(vetoed, 0) << "a veto row with the fallback and the estimate at (0.2, 0, 1)";
+  EXPECT_GE(rows, passed + vetoed);
+  std::remove((base + ".csv").c_str());
+
+  { std::ofstream(base + ".yaml") << "node:\n  trace_csv: /nonexistent_dir/trace.csv\n"; }
+  Process bad({"vlrr-safety-monitor", "--qos", testing::local_qos(), "--domain",
+               std::to_string(testing::test_domain()), "--config", base + ".yaml"});
+  ASSERT_TRUE(bad.wait(20.0));
+  EXPECT_NE(bad.exit_code(), 0);
+  EXPECT_NE(bad.err().find("trace_csv"), std::string::npos) << bad.err();
+  std::remove((base + ".yaml").c_str());
+}
+
 TEST(SafetyNode, GivenBadConfigThenExitCodeTwoNamingTheKey) {
   const std::string cfg = "/tmp/vlrr_test_" + std::to_string(getpid()) + "_safety_bad.yaml";
   { std::ofstream(cfg) << "safety:\n  rollout_horizon_s: -1\n"; }

@@ -25,6 +25,7 @@
 #include <thread>
 #include <vector>
 
+#include "participants/cli/child_bench.hpp"
 #include "participants/cli/commands.hpp"
 #include "participants/cli/synthetic_load.hpp"
 #include "participants/lib/base/clock.hpp"
@@ -36,10 +37,9 @@ namespace vlrr::cli {
 namespace {
 
 struct FoxgloveBenchArgs {
-  CommonOptions common;
+  ChildBenchOptions bench;  // --qos, --domain, --json
   double duration_s = 10.0;
   int clients = 2;
-  bool json = false;
   std::string bridge_config;  // --config for the bridge child (e.g. max_queue_messages: 100)
 };
 
@@ -114,16 +114,13 @@ class TimingClient {
 };
 
 int do_bench_foxglove(FoxgloveBenchArgs& a, Shutdown& sd) {
-  if (a.common.qos_file.empty()) a.common.qos_file = dds::qos_dir() + "/local.xml";
-  const int domain = a.common.domain >= 0 ? a.common.domain : dds::domain_from_env();
+  a.bench.resolve();
   const int port = free_tcp_port_here();
   const std::string log = "/tmp/vlrr_bench_foxglove_" + std::to_string(getpid()) + ".log";
-  std::vector<std::string> argv = {executable_dir() + "/vlrr-foxglove-bridge", "--qos", a.common.qos_file, "--domain",
-                                   std::to_string(domain), "--port", std::to_string(port)};
+  std::vector<std::string> argv = a.bench.child_argv("vlrr-foxglove-bridge", {"--port", std::to_string(port)});
   if (!a.bridge_config.empty()) argv.insert(argv.end(), {"--config", a.bridge_config});
   ChildProcess bridge(argv, log, log);
-  dds::QosOptions q = a.common.qos();
-  q.domain = domain;
+  const dds::QosOptions q = a.bench.qos();
   dds::Participant p("vlrr_bench_foxglove", q);
   SyntheticLoad load(p, registry_load(), 20);
   load.wait_for_matched(1, 20.0, "the bridge");
@@ -175,7 +172,7 @@ int do_bench_foxglove(FoxgloveBenchArgs& a, Shutdown& sd) {
   bridge.signal(SIGINT);
   bridge.wait(10.0);
   nlohmann::json j{{"duration_s", a.duration_s}, {"phases", phases}, {"bridge_log", log}};
-  if (a.json) {
+  if (a.bench.json) {
     std::cout << j.dump(2) << std::endl;
     return 0;
   }
@@ -201,9 +198,7 @@ void add_bench_foxglove_command(CLI::App* bench, Context& ctx) {
       "foxglove", "cost and latency of a vlrr-foxglove-bridge child under the registry load, with 0.. --clients clients");
   c->add_option("--duration", a->duration_s, "seconds per phase")->check(CLI::Range(1.0, 3600.0))->capture_default_str();
   c->add_option("--clients", a->clients, "phases of 0 to this many clients")->check(CLI::Range(0, 16))->capture_default_str();
-  c->add_option("--qos", a->common.qos_file, "participant profile XML (default: qos/local.xml)");
-  c->add_option("--domain", a->common.domain, "DDS domain (default: $ROS_DOMAIN_ID, else 0)")->check(CLI::Range(0, 232));
-  c->add_flag("--json", a->json, "one JSON object on stdout");
+  a->bench.add_to(c);
   c->add_option("--bridge-config", a->bridge_config, "the bridge's config YAML (e.g. max_queue_messages: 100)")->check(CLI::ExistingFile);
   c->callback([&ctx, a] { guarded(ctx, "vlrr bench foxglove", [&] { return do_bench_foxglove(*a, ctx.shutdown); }); });
 }

@@ -25,6 +25,7 @@
 #include "models/params.hpp"
 #include "models/quadrotor.hpp"
 #include "nav_msgs/msg/OdometryPubSubTypes.h"
+#include "participants/cli/child_bench.hpp"
 #include "participants/cli/commands.hpp"
 #include "participants/cli/synthetic_load.hpp"
 #include "participants/lib/base/clock.hpp"
@@ -40,20 +41,15 @@ namespace vlrr::cli {
 namespace {
 
 struct OperatorBenchArgs {
-  CommonOptions common;
+  ChildBenchOptions bench;  // --qos, --domain, --json
   int rounds = 50;
-  bool json = false;
 };
 
 int do_bench_operator(OperatorBenchArgs& a, Shutdown& sd) {
-  if (a.common.qos_file.empty()) a.common.qos_file = dds::qos_dir() + "/local.xml";
-  const int domain = a.common.domain >= 0 ? a.common.domain : dds::domain_from_env();
+  a.bench.resolve();
   const std::string log = "/tmp/vlrr_bench_operator_" + std::to_string(getpid()) + ".log";
-  ChildProcess mon({executable_dir() + "/vlrr-safety-monitor", "--qos", a.common.qos_file, "--domain",
-                    std::to_string(domain)},
-                   log, log);
-  dds::QosOptions q = a.common.qos();
-  q.domain = domain;
+  ChildProcess mon(a.bench.child_argv("vlrr-safety-monitor"), log, log);
+  const dds::QosOptions q = a.bench.qos();
   dds::Participant p("bench_operator", q);
   auto& odom = p.writer<nav_msgs::msg::dds_::Odometry_PubSubType>(topics::odom());
   auto& proposed = p.writer<vlrr_msgs::msg::dds_::MotorCommand_PubSubType>(topics::control_proposed());
@@ -132,7 +128,7 @@ int do_bench_operator(OperatorBenchArgs& a, Shutdown& sd) {
                                 {"max", hold_ms.empty() ? 0.0 : *std::max_element(hold_ms.begin(), hold_ms.end())}}},
                    {"kill_ms", kill_ms},
                    {"goal_p99_ms", 50.0}};
-  if (a.json) {
+  if (a.bench.json) {
     std::cout << j.dump() << std::endl;
   } else {
     std::printf("operator command -> first obeying approved output, %zu holds: p50 %.2f ms, p99 %.2f ms, max %.2f ms; "
@@ -150,9 +146,7 @@ void add_bench_operator_command(CLI::App* bench, Context& ctx) {
   CLI::App* c = bench->add_subcommand(
       "operator", "latency of hold and kill through a vlrr-safety-monitor child: command to first obeying output");
   c->add_option("--rounds", a->rounds, "hold/resume rounds")->check(CLI::Range(1, 100000))->capture_default_str();
-  c->add_option("--qos", a->common.qos_file, "participant profile XML (default: qos/local.xml)");
-  c->add_option("--domain", a->common.domain, "DDS domain (default: $ROS_DOMAIN_ID, else 0)")->check(CLI::Range(0, 232));
-  c->add_flag("--json", a->json, "one JSON object on stdout");
+  a->bench.add_to(c);
   c->callback([&ctx, a] { guarded(ctx, "vlrr bench operator", [&] { return do_bench_operator(*a, ctx.shutdown); }); });
 }
 

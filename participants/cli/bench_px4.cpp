@@ -22,6 +22,7 @@
 #include <thread>
 #include <vector>
 
+#include "participants/cli/child_bench.hpp"
 #include "participants/cli/commands.hpp"
 #include "participants/cli/synthetic_load.hpp"
 #include "participants/lib/base/clock.hpp"
@@ -45,16 +46,14 @@ namespace vlrr::cli {
 namespace {
 
 struct Px4BenchArgs {
-  CommonOptions common;
+  ChildBenchOptions bench;  // --qos, --domain, --json
   int commands = 1000;
-  bool json = false;
 };
 
 constexpr double kBaseN = 1.5, kStepN = 0.001;  // approved force = base + (seq % 1000) * step
 
 int do_bench_px4(Px4BenchArgs& a, Shutdown& sd) {
-  if (a.common.qos_file.empty()) a.common.qos_file = dds::qos_dir() + "/local.xml";
-  const int domain = a.common.domain >= 0 ? a.common.domain : dds::domain_from_env();
+  a.bench.resolve();
   const std::string base = "/tmp/vlrr_bench_px4_" + std::to_string(getpid());
   const models::VehicleParams vp;
   px4::VehicleSideParams side;
@@ -65,11 +64,8 @@ int do_bench_px4(Px4BenchArgs& a, Shutdown& sd) {
     for (std::size_t r = 0; r < 4; ++r) cfg << (r ? ", " : "") << (side.actuators.px4_ccw[r] ? "true" : "false");
     cfg << "]\n";
   }
-  ChildProcess bridge({executable_dir() + "/vlrr-px4-bridge", "--qos", a.common.qos_file, "--domain",
-                       std::to_string(domain), "--config", base + ".yaml"},
-                      base + ".log", base + ".log");
-  dds::QosOptions q = a.common.qos();
-  q.domain = domain;
+  ChildProcess bridge(a.bench.child_argv("vlrr-px4-bridge", {"--config", base + ".yaml"}), base + ".log", base + ".log");
+  const dds::QosOptions q = a.bench.qos();
   dds::Participant p("bench_px4", q);
   const SystemClock clock;
   px4::Px4VehicleSide px4(side, vp);
@@ -181,7 +177,7 @@ int do_bench_px4(Px4BenchArgs& a, Shutdown& sd) {
                      {"max", latency_ms.empty() ? 0.0 : *std::max_element(latency_ms.begin(), latency_ms.end())}}},
                    {"kill_to_nan_ms", kill_ms},
                    {"protocol_ok", px4.report().protocol_ok()}};
-  if (a.json) {
+  if (a.bench.json) {
     std::cout << j.dump() << std::endl;
   } else {
     std::printf("approved command -> ActuatorMotors through vlrr-px4-bridge, %zu of %d: p50 %.3f ms, p99 %.3f ms, max %.3f ms; "
@@ -200,9 +196,7 @@ void add_bench_px4_command(CLI::App* bench, Context& ctx) {
   CLI::App* c = bench->add_subcommand(
       "px4", "latency a vlrr-px4-bridge child adds: approved command to ActuatorMotors, kill to NaN motors (loopback)");
   c->add_option("--commands", a->commands, "approved commands timed (100 Hz)")->check(CLI::Range(10, 100000))->capture_default_str();
-  c->add_option("--qos", a->common.qos_file, "participant profile XML (default: qos/local.xml)");
-  c->add_option("--domain", a->common.domain, "DDS domain (default: $ROS_DOMAIN_ID, else 0)")->check(CLI::Range(0, 232));
-  c->add_flag("--json", a->json, "one JSON object on stdout");
+  a->bench.add_to(c);
   c->callback([&ctx, a] { guarded(ctx, "vlrr bench px4", [&] { return do_bench_px4(*a, ctx.shutdown); }); });
 }
 

@@ -50,10 +50,9 @@ class NmpcNode {
       spdlog::info("solve time fits the period: {}", f.summary());
       if (!f.warning.empty()) spdlog::warn("{}", f.warning);
     }
-    return std::make_unique<NmpcController>(realtime(cfg.nmpc), cfg.vehicle);
+    // A node runs in real time: its control loop never waits for the planner or a cold solve.
+    return std::make_unique<NmpcController>(realtime_params(cfg.nmpc), cfg.vehicle);
   }
-  // A node runs in real time: its control loop never waits for the planner.
-  static NmpcParams realtime(const NmpcParams& p) { return realtime_params(p); }
   control::ControllerNode node_;
 };
 

@@ -183,17 +183,16 @@ void SafetyMonitorNode::loop() {
     const OperatorOverride op = monitor_.operator_override();
     // Approved: the controller's own name (traceable in bags); fallback: "fallback:<mode>".
     const std::string source = out.from_proposal ? proposal_source_ : out.source;
-    if (trace_.is_open()) {
-      const models::State& x = monitor_.estimate();
+    const models::State x = monitor_.estimate();  // for the trace, read under the lock
+    last_out = clock::now();
+    lock.unlock();
+    approved_->write(convert::to_motor_command(out.u_N, now_ns, seq++, source));
+    if (trace_.is_open())  // after the command is out: the file never delays it
       trace_ << fmt::format("{:.4f},{},{},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.1f},{:.1f},"
                             "{:.3f},{:.3f},{:.3f},{:.3f}\n",
                             seconds(now_ns), state_name(st.state), st.reason_text, source, x[0], x[1], x[2], x[models::kV],
                             x[models::kV + 1], x[models::kV + 2], st.plan_t_s, st.plan_error_m, st.plan_error_mps, st.odom_age_ms,
                             st.proposal_age_ms, out.u_N[0], out.u_N[1], out.u_N[2], out.u_N[3]);
-    }
-    last_out = clock::now();
-    lock.unlock();
-    approved_->write(convert::to_motor_command(out.u_N, now_ns, seq++, source));
     const double t = seconds(now_ns);
     if (st.state != last_state) {
       std::string plan;

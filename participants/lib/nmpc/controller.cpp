@@ -81,16 +81,6 @@ void NmpcController::set_mission(const control::Mission& mission, const models::
   plan_pending_ = params_.reference.mode == "trajectory";
 }
 
-// The OCP plan's state at controller time t (linear between its nodes; t within the plan).
-static models::State plan_state_at(const Plan& plan, double t) {
-  const double s = std::clamp((t - plan.t0_s) / plan.dt_s, 0.0, static_cast<double>(plan.x.size() - 1));
-  const std::size_t k = std::min(static_cast<std::size_t>(s), plan.x.size() - 2);
-  const double a = s - static_cast<double>(k);
-  models::State x = (1.0 - a) * plan.x[k] + a * plan.x[k + 1];
-  models::normalize_quaternion(x);
-  return x;
-}
-
 bool NmpcController::plan_trajectory(double t_s, const models::State& x_now) {
   if (plan_future_.valid()) return false;  // one plan in flight at a time
   // Replanning in flight (plan_async): from the OCP's prediction replan_lead_s ahead.
@@ -99,13 +89,14 @@ bool NmpcController::plan_trajectory(double t_s, const models::State& x_now) {
   const Plan& ocp_plan = solver_->plan();
   // Only a fresh prediction that starts near the vehicle (an unusable solve leaves an older one).
   if (params_.reference.plan_async && params_.reference.replan_lead_s > 0 &&
-      x_now.segment<3>(models::kV).norm() > kLeadMinSpeedMps && ocp_plan.valid() && ocp_plan.x.size() >= 2 &&
+      x_now.segment<3>(models::kV).norm() > kLeadMinSpeedMps && ocp_plan.valid() &&
+      ocp_plan.x.size() == ocp_plan.u.size() + 1 &&
       t_s - ocp_plan.t0_s <= kLeadMaxAgeS &&
       (ocp_plan.x.front().segment<3>(kP) - x_now.segment<3>(kP)).norm() <= kLeadMaxStartErrorM) {
-    const double end = ocp_plan.t0_s + ocp_plan.dt_s * static_cast<double>(ocp_plan.x.size() - 1);
-    lead = std::min(params_.reference.replan_lead_s, end - t_s);
-    if (lead > 0 && plan_state_at(ocp_plan, t_s + lead).allFinite())
-      x = plan_state_at(ocp_plan, t_s + lead);
+    lead = std::min(params_.reference.replan_lead_s, ocp_plan.end_s() - t_s);
+    const models::State ahead = ocp_plan.state_at(t_s + lead);
+    if (lead > 0 && ahead.allFinite())
+      x = ahead;
     else
       lead = 0.0;
   }

@@ -677,6 +677,15 @@ void OcpSolver::apply_options(bool warm) {
   o->SetNumericValue("warm_start_mult_bound_push", solver_.warm_start_mult_bound_push);
 }
 
+models::State Plan::state_at(double t) const {
+  const double s = std::clamp((t - t0_s) / dt_s, 0.0, static_cast<double>(x.size() - 1));
+  const std::size_t k = std::min(static_cast<std::size_t>(s), x.size() - 2);
+  const double a = s - static_cast<double>(k);
+  models::State out = (1.0 - a) * x[k] + a * x[k + 1];
+  models::normalize_quaternion(out);
+  return out;
+}
+
 models::Input OcpSolver::plan_input_at(double t_s) const {
   if (!plan_.valid()) return models::hover_input(vehicle_);
   const double s = (t_s - plan_.t0_s) / plan_.dt_s;

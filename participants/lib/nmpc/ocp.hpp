@@ -60,6 +60,10 @@ struct Plan {
   std::vector<models::State> x;  // N+1
   std::vector<models::Input> u;  // N
   bool valid() const { return !u.empty(); }
+  double end_s() const { return t0_s + dt_s * static_cast<double>(u.size()); }  // the last node's time
+  // The state at time t: linear between nodes (quaternion normalised), held outside
+  // [t0_s, end_s()]. Only for a plan with x.size() == u.size() + 1 >= 2.
+  models::State state_at(double t) const;
 };
 
 struct SolveResult {
