@@ -59,6 +59,10 @@ struct VehicleParams {
   double motor_force_max_N = 3.0 * 0.80 * 9.81 / 4.0;     // [N] per motor; default 3·m·g/4 = 5.886
   double radius_m = 0.26;                                 // [m] vehicle radius (for clearance/collision)
   double gravity_mps2 = 9.81;                             // [m/s²] g, acting along -z of the world frame
+  // [N/(m/s)] linear aerodynamic drag as the controllers model it, world x, y, z:
+  // v_W' −= diag(d)·v_W / m. Zero is the paper's model (no drag). A lab identifies it from a
+  // flight log; the simulator's plant has its own truth (models::PlantParams).
+  std::array<double, 3> drag_coeff_N_per_mps{0.0, 0.0, 0.0};
 
   template <class V>
   void visit(V& v) {
@@ -71,12 +75,18 @@ struct VehicleParams {
     v("motor_force_max_N", motor_force_max_N, greater_than(0.0));
     v("radius_m", radius_m, greater_than(0.0));
     v("gravity_mps2", gravity_mps2, greater_than(0.0));
+    v("drag_coeff_N_per_mps", drag_coeff_N_per_mps, at_least(0.0));
   }
   // Cross-field checks: min < max, max > m·g/4 (hover feasible), min < m·g/4.
   void validate(const ConfigPath& at) const;
 
   double hover_force_N() const { return mass_kg * gravity_mps2 / 4.0; }  // [N] per motor at hover
   double weight_N() const { return mass_kg * gravity_mps2; }             // [N]
+  // [1/s] the drag's velocity damping d_i / m, and whether any is modelled.
+  Eigen::Vector3d drag_rate() const {
+    return Eigen::Vector3d(drag_coeff_N_per_mps[0], drag_coeff_N_per_mps[1], drag_coeff_N_per_mps[2]) / mass_kg;
+  }
+  bool has_drag() const { return drag_coeff_N_per_mps[0] > 0 || drag_coeff_N_per_mps[1] > 0 || drag_coeff_N_per_mps[2] > 0; }
   // The paper's torque matrix: tau_B = torque_matrix() · u, rows (tau_x, tau_y, tau_z) [N·m].
   Eigen::Matrix<double, 3, 4> torque_matrix() const;
 };

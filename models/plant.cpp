@@ -21,7 +21,9 @@ struct Plant::System final : OdeSystem {
   Input u = Input::Zero();  // motor force set-point held over the step [N]
   bool resting = false;     // on the floor, thrust below weight: pose held
 
-  System(const VehicleParams& v, const PlantParams& p) : vp(v), pp(p) {}
+  // The vehicle's drag as the controllers model it is not the plant's: the plant's truth is
+  // pp.drag_coeff_N_per_mps, so the model's own drag is zeroed here.
+  System(const VehicleParams& v, const PlantParams& p) : vp(v), pp(p) { vp.drag_coeff_N_per_mps = {0.0, 0.0, 0.0}; }
   int size() const override { return kNp; }
   int upper_bandwidth() const override { return kNp - 1; }  // v' and w' depend on the motor states
   int lower_bandwidth() const override { return 3; }

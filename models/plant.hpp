@@ -120,4 +120,11 @@ class Plant {
   double min_clearance_m_ = std::numeric_limits<double>::infinity();
 };
 
+// The vehicle as identified on this plant: vp with the plant's drag as its modelled drag
+// (zero when the plant's drag is off). What a lab's drag identification gives, exactly.
+inline VehicleParams identified_on(VehicleParams vp, const PlantParams& plant) {
+  vp.drag_coeff_N_per_mps = plant.drag_enabled ? plant.drag_coeff_N_per_mps : std::array<double, 3>{0.0, 0.0, 0.0};
+  return vp;
+}
+
 }  // namespace vlrr::models

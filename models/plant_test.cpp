@@ -48,6 +48,22 @@ TEST(Plant, GivenDragWhenVehicleMovesThenItSlowsDownExponentially) {
   EXPECT_LT(with.state()[kP + 0], without.state()[kP + 0]);
 }
 
+TEST(Plant, GivenAVehicleWhoseModelHasDragThenThePlantCountsOnlyItsOwnDrag) {
+  // The controllers' drag model (VehicleParams) is not a second drag on the plant.
+  VehicleParams modelled = kVp;
+  modelled.drag_coeff_N_per_mps = {0.5, 0.5, 0.5};
+  PlantParams p = ideal();
+  p.drag_enabled = true;
+  Plant a(p, kVp, 1), b(p, modelled, 1);
+  a.reset(moving(2.0));
+  b.reset(moving(2.0));
+  for (int i = 0; i < 100; ++i) {
+    ASSERT_TRUE(a.step(hover_input(kVp), 0.01));
+    ASSERT_TRUE(b.step(hover_input(kVp), 0.01));
+  }
+  EXPECT_NEAR(b.state()[kV + 0], a.state()[kV + 0], 1e-12);
+}
+
 TEST(Plant, GivenMotorLagWhenCommandStepsThenThrustFollowsFirstOrderResponse) {
   PlantParams p = ideal();
   p.motor_lag_enabled = true;

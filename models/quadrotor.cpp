@@ -36,6 +36,7 @@ using Tangent = Eigen::Matrix<double, kNx, kNz, Eigen::RowMajor>;  // ∂(state-
 struct LocalJacobian {
   Eigen::Matrix<double, 3, 4> dv_dq;
   Eigen::Vector3d dv_du;  // identical for the four motors
+  Eigen::Vector3d dv_dv;  // −d/m: the drag (diagonal; zero without drag)
   Eigen::Matrix4d dq_dq;
   Eigen::Matrix<double, 4, 3> dq_dw;
   Eigen::Matrix3d dw_dw;
@@ -56,6 +57,7 @@ void local_jacobian(const VehicleParams& vp, const State& y, const Input& u, Loc
   L.dv_dq *= a;
   L.dv_du << 2 * (qx * qz + qw * qy), 2 * (qy * qz - qw * qx), 1 - 2 * (qx * qx + qy * qy);
   L.dv_du *= inv_m;
+  L.dv_dv = -vp.drag_rate();
 
   // q' = ½ Ω(w) q = ½ M(q) w
   L.dq_dq << 0, -wx, -wy, -wz,  //
@@ -84,6 +86,7 @@ void local_jacobian(const VehicleParams& vp, const State& y, const Input& u, Loc
 void apply_tangent(const LocalJacobian& L, const Tangent& dY, Tangent& dK) {
   dK.middleRows<3>(kP) = dY.middleRows<3>(kV);
   dK.middleRows<3>(kV).noalias() = L.dv_dq.lazyProduct(dY.middleRows<4>(kQ));
+  if (!L.dv_dv.isZero()) dK.middleRows<3>(kV) += L.dv_dv.asDiagonal() * dY.middleRows<3>(kV);
   dK.block<3, kNu>(kV, kNx).colwise() += L.dv_du;
   dK.middleRows<4>(kQ).noalias() = L.dq_dq.lazyProduct(dY.middleRows<4>(kQ));
   dK.middleRows<4>(kQ).noalias() += L.dq_dw.lazyProduct(dY.middleRows<3>(kW));
@@ -96,6 +99,7 @@ void stage_one_tangent(const LocalJacobian& L, Tangent& dK) {
   dK.setZero();
   dK.block<3, 3>(kP, kV).setIdentity();
   dK.block<3, 4>(kV, kQ) = L.dv_dq;
+  dK.block<3, 3>(kV, kV).diagonal() = L.dv_dv;
   dK.block<3, kNu>(kV, kNx).colwise() = L.dv_du;
   dK.block<4, 4>(kQ, kQ) = L.dq_dq;
   dK.block<4, 3>(kQ, kW) = L.dq_dw;
@@ -107,7 +111,7 @@ void stage_one_tangent(const LocalJacobian& L, Tangent& dK) {
 State apply_adjoint(const LocalJacobian& L, const State& mu) {
   State r;
   r.segment<3>(kP).setZero();
-  r.segment<3>(kV) = mu.segment<3>(kP);
+  r.segment<3>(kV) = mu.segment<3>(kP) + L.dv_dv.cwiseProduct(mu.segment<3>(kV));
   r.segment<4>(kQ).noalias() = L.dv_dq.transpose() * mu.segment<3>(kV);
   r.segment<4>(kQ).noalias() += L.dq_dq.transpose() * mu.segment<4>(kQ);
   r.segment<3>(kW).noalias() = L.dq_dw.transpose() * mu.segment<4>(kQ);
@@ -226,6 +230,7 @@ void dynamics_jacobians(const VehicleParams& vp, const State& x, const Input& u,
   B.setZero();
   A.block<3, 3>(kP, kV).setIdentity();
   A.block<3, 4>(kV, kQ) = L.dv_dq;
+  A.block<3, 3>(kV, kV).diagonal() = L.dv_dv;
   A.block<4, 4>(kQ, kQ) = L.dq_dq;
   A.block<4, 3>(kQ, kW) = L.dq_dw;
   A.block<3, 3>(kW, kW) = L.dw_dw;

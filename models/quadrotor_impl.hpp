@@ -24,6 +24,11 @@ StateT<S> dynamics(const VehicleParams& vp, const StateT<S>& x, const InputT<S>&
   xd[kV + 0] = a * (2.0 * (qx * qz + qw * qy));
   xd[kV + 1] = a * (2.0 * (qy * qz - qw * qx));
   xd[kV + 2] = a * (1.0 - 2.0 * (qx * qx + qy * qy)) - vp.gravity_mps2;
+  // linear drag, when modelled: v_W' −= diag(d)·v_W / m
+  for (int i = 0; i < 3; ++i) {
+    const double c = vp.drag_coeff_N_per_mps[static_cast<std::size_t>(i)];
+    if (c > 0) xd[kV + i] -= (c / vp.mass_kg) * x[kV + i];
+  }
   // q' = ½ q ⊗ (0, w_B)
   xd[kQ + 0] = 0.5 * (-qx * wx - qy * wy - qz * wz);
   xd[kQ + 1] = 0.5 * (qw * wx + qy * wz - qz * wy);

@@ -10,6 +10,13 @@ namespace vlrr::models {
 namespace {
 
 const VehicleParams kVp{};
+// The paper's model and one with linear drag (the derivatives must carry it too).
+VehicleParams with_drag() {
+  VehicleParams vp;
+  vp.drag_coeff_N_per_mps = {0.25, 0.3, 0.35};
+  return vp;
+}
+const VehicleParams kVehicles[] = {kVp, with_drag()};
 
 // A generic, non-trivial state: moving, tilted, rotating.
 State random_state(std::mt19937_64& rng) {
@@ -42,6 +49,16 @@ TEST(Quadrotor, GivenNoThrustWhenEvaluatedThenGravityPullsTowardsMinusZ) {
   const State xd = dynamics(kVp, hover_state(), Input::Zero());
   EXPECT_DOUBLE_EQ(xd[kV + 2], -9.81);
   EXPECT_DOUBLE_EQ(xd[kV + 0], 0.0);
+}
+
+TEST(Quadrotor, GivenModelledDragWhenMovingThenVelocityDecaysAtDragOverMass) {
+  State x = hover_state();
+  x.segment<3>(kV) << 2.0, -1.0, 0.5;
+  EXPECT_LT(dynamics(kVp, x, hover_input(kVp)).segment<3>(kV).norm(), 1e-12) << "the paper's model: no drag";
+  const VehicleParams vp = with_drag();
+  const State xd = dynamics(vp, x, hover_input(vp));
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(xd[kV + i], -vp.drag_coeff_N_per_mps[static_cast<std::size_t>(i)] / vp.mass_kg * x[kV + i], 1e-12);
 }
 
 TEST(Quadrotor, GivenTiltedVehicleWhenThrustingThenAccelerationFollowsBodyZ) {
@@ -125,67 +142,71 @@ TEST(Quadrotor, GivenKnownRotationWhenComparedThenAttitudeErrorIsItsAngle) {
 }
 
 TEST(Quadrotor, GivenRandomPointsWhenDifferentiatedThenContinuousJacobiansMatchCentralDifferences) {
-  std::mt19937_64 rng(2);
-  for (int k = 0; k < 5; ++k) {
-    const State x = random_state(rng);
-    const Input u = random_input(rng);
-    StateJacobian A;
-    InputJacobian B;
-    dynamics_jacobians(kVp, x, u, A, B);
-    const double e = 1e-6;
-    for (int j = 0; j < kNx; ++j) {
-      State xp = x, xm = x;
-      xp[j] += e;
-      xm[j] -= e;
-      const State col = (dynamics(kVp, xp, u) - dynamics(kVp, xm, u)) / (2 * e);
-      EXPECT_LT((col - A.col(j)).norm(), 1e-7) << "x column " << j;
-    }
-    for (int j = 0; j < kNu; ++j) {
-      Input up = u, um = u;
-      up[j] += e;
-      um[j] -= e;
-      const State col = (dynamics(kVp, x, up) - dynamics(kVp, x, um)) / (2 * e);
-      EXPECT_LT((col - B.col(j)).norm(), 1e-7) << "u column " << j;
-    }
-  }
-}
-
-TEST(Quadrotor, GivenRandomPointsWhenDifferentiatedThenRk4JacobiansMatchAutoDiffAndCentralDifferences) {
-  std::mt19937_64 rng(3);
-  for (double dt : {0.02, 0.1}) {
+  for (const VehicleParams& vp : kVehicles) {
+    std::mt19937_64 rng(2);
     for (int k = 0; k < 5; ++k) {
       const State x = random_state(rng);
       const Input u = random_input(rng);
-      StateJacobian A, Aad;
-      InputJacobian B, Bad;
-      rk4_jacobians(kVp, x, u, dt, A, B);
-      rk4_jacobians_autodiff(kVp, x, u, dt, Aad, Bad);
-      EXPECT_LT((A - Aad).cwiseAbs().maxCoeff(), 1e-13);
-      EXPECT_LT((B - Bad).cwiseAbs().maxCoeff(), 1e-13);
+      StateJacobian A;
+      InputJacobian B;
+      dynamics_jacobians(vp, x, u, A, B);
       const double e = 1e-6;
       for (int j = 0; j < kNx; ++j) {
         State xp = x, xm = x;
         xp[j] += e;
         xm[j] -= e;
-        const State col = (rk4_step(kVp, xp, u, dt) - rk4_step(kVp, xm, u, dt)) / (2 * e);
-        EXPECT_LT((col - A.col(j)).cwiseAbs().maxCoeff(), 1e-8) << "dt " << dt << " x column " << j;
+        const State col = (dynamics(vp, xp, u) - dynamics(vp, xm, u)) / (2 * e);
+        EXPECT_LT((col - A.col(j)).norm(), 1e-7) << "x column " << j;
       }
       for (int j = 0; j < kNu; ++j) {
         Input up = u, um = u;
         up[j] += e;
         um[j] -= e;
-        const State col = (rk4_step(kVp, x, up, dt) - rk4_step(kVp, x, um, dt)) / (2 * e);
-        EXPECT_LT((col - B.col(j)).cwiseAbs().maxCoeff(), 1e-8) << "dt " << dt << " u column " << j;
+        const State col = (dynamics(vp, x, up) - dynamics(vp, x, um)) / (2 * e);
+        EXPECT_LT((col - B.col(j)).norm(), 1e-7) << "u column " << j;
+      }
+    }
+  }
+}
+
+TEST(Quadrotor, GivenRandomPointsWhenDifferentiatedThenRk4JacobiansMatchAutoDiffAndCentralDifferences) {
+  for (const VehicleParams& vp : kVehicles) {
+    std::mt19937_64 rng(3);
+    for (double dt : {0.02, 0.1}) {
+      for (int k = 0; k < 5; ++k) {
+        const State x = random_state(rng);
+        const Input u = random_input(rng);
+        StateJacobian A, Aad;
+        InputJacobian B, Bad;
+        rk4_jacobians(vp, x, u, dt, A, B);
+        rk4_jacobians_autodiff(vp, x, u, dt, Aad, Bad);
+        EXPECT_LT((A - Aad).cwiseAbs().maxCoeff(), 1e-13);
+        EXPECT_LT((B - Bad).cwiseAbs().maxCoeff(), 1e-13);
+        const double e = 1e-6;
+        for (int j = 0; j < kNx; ++j) {
+          State xp = x, xm = x;
+          xp[j] += e;
+          xm[j] -= e;
+          const State col = (rk4_step(vp, xp, u, dt) - rk4_step(vp, xm, u, dt)) / (2 * e);
+          EXPECT_LT((col - A.col(j)).cwiseAbs().maxCoeff(), 1e-8) << "dt " << dt << " x column " << j;
+        }
+        for (int j = 0; j < kNu; ++j) {
+          Input up = u, um = u;
+          up[j] += e;
+          um[j] -= e;
+          const State col = (rk4_step(vp, x, up, dt) - rk4_step(vp, x, um, dt)) / (2 * e);
+          EXPECT_LT((col - B.col(j)).cwiseAbs().maxCoeff(), 1e-8) << "dt " << dt << " u column " << j;
+        }
       }
     }
   }
 }
 
 // ∇(λᵀ x⁺) = [A B]ᵀ λ; its central differences must give the Hessian.
-Eigen::Matrix<double, kNz, 1> gradient(const State& x, const Input& u, double dt, const Costate& lambda) {
+Eigen::Matrix<double, kNz, 1> gradient(const VehicleParams& vp, const State& x, const Input& u, double dt, const Costate& lambda) {
   StateJacobian A;
   InputJacobian B;
-  rk4_jacobians(kVp, x, u, dt, A, B);
+  rk4_jacobians(vp, x, u, dt, A, B);
   Eigen::Matrix<double, kNz, 1> g;
   g.head<kNx>() = A.transpose() * lambda;
   g.tail<kNu>() = B.transpose() * lambda;
@@ -193,43 +214,45 @@ Eigen::Matrix<double, kNz, 1> gradient(const State& x, const Input& u, double dt
 }
 
 TEST(Quadrotor, GivenRandomPointsWhenDifferentiatedTwiceThenHessianMatchesCentralDifferencesOfGradient) {
-  std::mt19937_64 rng(4);
-  std::uniform_real_distribution<double> dl(-1.0, 1.0);
-  for (double dt : {0.02, 0.1}) {
-    for (int k = 0; k < 4; ++k) {
-      const State x = random_state(rng);
-      const Input u = random_input(rng);
-      Costate lambda;
-      for (int i = 0; i < kNx; ++i) lambda[i] = dl(rng);
-      Hessian H;
-      rk4_hessian(kVp, x, u, dt, lambda, H);
-      EXPECT_LT((H - H.transpose()).cwiseAbs().maxCoeff(), 1e-14);
-      const double e = 1e-6;
-      for (int j = 0; j < kNz; ++j) {
-        State xp = x, xm = x;
-        Input up = u, um = u;
-        if (j < kNx) {
-          xp[j] += e;
-          xm[j] -= e;
-        } else {
-          up[j - kNx] += e;
-          um[j - kNx] -= e;
+  for (const VehicleParams& vp : kVehicles) {
+    std::mt19937_64 rng(4);
+    std::uniform_real_distribution<double> dl(-1.0, 1.0);
+    for (double dt : {0.02, 0.1}) {
+      for (int k = 0; k < 4; ++k) {
+        const State x = random_state(rng);
+        const Input u = random_input(rng);
+        Costate lambda;
+        for (int i = 0; i < kNx; ++i) lambda[i] = dl(rng);
+        Hessian H;
+        rk4_hessian(vp, x, u, dt, lambda, H);
+        EXPECT_LT((H - H.transpose()).cwiseAbs().maxCoeff(), 1e-14);
+        const double e = 1e-6;
+        for (int j = 0; j < kNz; ++j) {
+          State xp = x, xm = x;
+          Input up = u, um = u;
+          if (j < kNx) {
+            xp[j] += e;
+            xm[j] -= e;
+          } else {
+            up[j - kNx] += e;
+            um[j - kNx] -= e;
+          }
+          const Eigen::Matrix<double, kNz, 1> col =
+              (gradient(vp, xp, up, dt, lambda) - gradient(vp, xm, um, dt, lambda)) / (2 * e);
+          EXPECT_LT((col - H.col(j)).cwiseAbs().maxCoeff(), 1e-8) << "dt " << dt << " column " << j;
         }
-        const Eigen::Matrix<double, kNz, 1> col =
-            (gradient(xp, up, dt, lambda) - gradient(xm, um, dt, lambda)) / (2 * e);
-        EXPECT_LT((col - H.col(j)).cwiseAbs().maxCoeff(), 1e-8) << "dt " << dt << " column " << j;
+        // The combined call agrees with the separate ones.
+        State xn;
+        StateJacobian A, A2;
+        InputJacobian B, B2;
+        Hessian H2;
+        rk4_derivatives(vp, x, u, dt, lambda, xn, A2, B2, H2);
+        rk4_jacobians(vp, x, u, dt, A, B);
+        EXPECT_EQ(xn, rk4_step(vp, x, u, dt));
+        EXPECT_EQ(A, A2);
+        EXPECT_EQ(B, B2);
+        EXPECT_EQ(H, H2);
       }
-      // The combined call agrees with the separate ones.
-      State xn;
-      StateJacobian A, A2;
-      InputJacobian B, B2;
-      Hessian H2;
-      rk4_derivatives(kVp, x, u, dt, lambda, xn, A2, B2, H2);
-      rk4_jacobians(kVp, x, u, dt, A, B);
-      EXPECT_EQ(xn, rk4_step(kVp, x, u, dt));
-      EXPECT_EQ(A, A2);
-      EXPECT_EQ(B, B2);
-      EXPECT_EQ(H, H2);
     }
   }
 }

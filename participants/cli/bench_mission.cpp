@@ -43,12 +43,13 @@ double physical_limit_s(const Scene& scene) {
 // One flight: controller -> safety monitor -> plant (safety::fly_gated, with the options'
 // link faults).
 nlohmann::json fly(const Scene& scene, const std::string& name, const Options& o, std::uint64_t fault_seed) {
-  const models::VehicleParams vp;
+  safety::GatedOptions go;
+  // The controllers and the monitor know the vehicle as identified (its drag); the plant is the truth.
+  const models::VehicleParams vp = models::identified_on(models::VehicleParams{}, go.plant);
   auto ctl = make_controller(name, vp);
   const control::Mission mission = nmpc::mission_from_scene(scene);
   safety::SafetyParams sp;
   sp.set_geofence(scene.arena.box());
-  safety::GatedOptions go;
   go.timeout_s = o.timeout_s;
   go.plant_seed = o.seed;
   if (o.faults == "loaded") go.faults = safety::loaded_machine_faults(fault_seed);

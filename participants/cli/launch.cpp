@@ -18,6 +18,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "models/params.hpp"
+#include "models/plant.hpp"
 #include "models/quadrotor.hpp"
 #include "nav_msgs/msg/OdometryPubSubTypes.h"
 #include "participants/lib/base/clock.hpp"
@@ -186,6 +187,14 @@ std::map<std::string, YAML::Node> participant_configs(const Scene& scene, const 
   cfg[controller]["node"]["arena"] = arena;
   if (controller == "nmpc") cfg["nmpc"]["nmpc"]["preset"] = preset;
   cfg["safety_monitor"]["safety"]["arena"] = YAML::Clone(arena);
+  // The simulated vehicle as a lab would have identified it: the plant's drag, for the
+  // controller (whose preset says whether it models it) and the monitor's rollout.
+  const models::VehicleParams identified = models::identified_on(models::VehicleParams{}, models::PlantParams{});
+  for (const std::string& who : {controller, std::string("safety_monitor")}) {
+    YAML::Node d(YAML::NodeType::Sequence);
+    for (double c : identified.drag_coeff_N_per_mps) d.push_back(c);
+    cfg[who]["vehicle"]["drag_coeff_N_per_mps"] = d;
+  }
   return cfg;
 }
 

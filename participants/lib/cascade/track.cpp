@@ -80,7 +80,10 @@ models::Input TrackController::update(const models::State& x, const TrackPoint& 
 
   Eigen::Vector3d corr = g_.pos_p * (r.p_W - x.segment<3>(kP)) + g_.vel_p * (r.v_W - x.segment<3>(kV));
   if (corr.norm() > g_.correction_max_mps2) corr *= g_.correction_max_mps2 / corr.norm();
-  const Eigen::Vector3d F = m * (r.a_W + corr + Eigen::Vector3d(0, 0, g));
+  // The thrust that gives that acceleration at the velocity now, against the modelled drag
+  // (r.a_W, from the model, already carries the plan's own drag).
+  const Eigen::Vector3d F =
+      m * (r.a_W + corr + Eigen::Vector3d(0, 0, g) + vp_.drag_rate().cwiseProduct(x.segment<3>(kV)));
   const Eigen::Vector3d b3 = q.normalized() * Eigen::Vector3d::UnitZ();
   const double collective = std::max(F.dot(b3), 4.0 * vp_.motor_force_min_N);
   const Eigen::Quaterniond q_ref = Eigen::Quaterniond(r.q_WB[0], r.q_WB[1], r.q_WB[2], r.q_WB[3]).normalized();

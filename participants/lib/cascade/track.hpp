@@ -7,7 +7,8 @@
 // body torques, so an aggressive plan's attitude changes are not left to an attitude
 // loop's lag) and feedback on the errors, geometric-controller style:
 //   a = a_ref + k_p·(p_ref − p) + k_v·(v_ref − v)   (the correction limited to correction_max)
-//   body z wanted along m(a + g e_z): the plan's attitude turned by the least rotation that
+//   body z wanted along m(a + g e_z) + D v (D the vehicle's modelled drag, zero in the
+//   paper's model; a_ref, from the model, carries the plan's drag): the plan's attitude turned by the least rotation that
 //   takes its body z there (so on the plan it is the plan's attitude exactly); collective =
 //   the projection on the body z now; w_sp = w_ref + k_att·(attitude error); τ = J(ẇ_ref + k_rate(w_sp − w))
 //   + w×Jw, ẇ_ref from the planned forces; the mixer (PX4's desaturation) gives the forces.

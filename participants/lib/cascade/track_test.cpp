@@ -5,6 +5,7 @@
 
 #include "participants/lib/cascade/pilot.hpp"
 #include "participants/lib/cascade/track.hpp"
+#include "models/plant.hpp"
 
 namespace vlrr::autopilot {
 namespace {
@@ -66,6 +67,36 @@ TEST(TrackController, HoldsAPointFromAnOffsetStartWithoutTumbling) {
   EXPECT_LT((x.segment<3>(models::kP) - h.p_W).norm(), 0.01);
   EXPECT_LT(x.segment<3>(models::kV).norm(), 0.02);
   EXPECT_GT(worst_tilt_cos, std::cos(45.0 * M_PI / 180.0));
+}
+
+// GIVEN a straight leg at 5 m/s flown through a plant with drag WHEN the tracker knows the
+// vehicle's drag THEN it holds the reference (the thrust that drag takes is fed forward),
+// and without it lags by about D·v/(m·pos_p) (0.1 m here).
+TEST(TrackController, GivenTheVehiclesDragWhenTrackingAFastLegThenItDoesNotLag) {
+  models::PlantParams pp;
+  pp.motor_lag_enabled = false;
+  pp.thrust_noise_enabled = false;
+  pp.floor_enabled = false;
+  const auto lag_after_1s = [&](const models::VehicleParams& model) {
+    models::Plant plant(pp, models::VehicleParams{}, 1);
+    const TrackController tc(TrackGains{}, model);
+    models::State x = models::hover_state(Eigen::Vector3d(0, 0, 1));
+    x[models::kV] = 5.0;
+    plant.reset(x);
+    double t = 0.0;
+    for (; t < 1.0 - 1e-9; t += 0.002) {
+      TrackPoint r;  // constant velocity: no acceleration, level
+      r.t_s = t;
+      r.p_W = Eigen::Vector3d(5.0 * t, 0, 1);
+      r.v_W = Eigen::Vector3d(5.0, 0, 0);
+      if (!plant.step(tc.update(plant.state(), r), 0.002)) return 1e9;
+    }
+    return (plant.state().segment<3>(models::kP) - Eigen::Vector3d(5.0 * t, 0, 1)).norm();
+  };
+  const double with = lag_after_1s(models::identified_on(models::VehicleParams{}, pp));
+  const double without = lag_after_1s(models::VehicleParams{});
+  EXPECT_LT(with, 0.01);
+  EXPECT_GT(without, 0.05) << "the paper's model (no drag): a lag the feedback alone leaves";
 }
 
 TEST(PilotTrack, FliesAStraightPlanAndHoversAtItsEnd) {

@@ -30,6 +30,9 @@ constexpr double kLeadMaxAgeS = 0.05;         // [s] the OCP's prediction at mos
 constexpr double kLeadMaxStartErrorM = 0.2;   // [m] ... and starting this near the vehicle
 // A plan with no solution is tried once more with targets passed within this [m].
 constexpr double kRelaxedPassToleranceM = 0.10;
+// A trajectory counts as over this long after its end by the clock, even when re-timing
+// holds its time back (a vehicle hovering beside the end of the brake leg).
+constexpr double kEndGraceS = 0.5;
 
 // The calling thread's nice value raised by `by` (Linux: per thread); best effort.
 
@@ -46,9 +49,17 @@ static planner::PlanResult plan_with_fallback(const planner::Problem& p, const p
   return second.ok() ? second : r;
 }
 
+namespace {
+// The vehicle as the controller models it: without drag unless model_drag.
+models::VehicleParams modelled(models::VehicleParams vp, bool model_drag) {
+  if (!model_drag) vp.drag_coeff_N_per_mps = {0.0, 0.0, 0.0};
+  return vp;
+}
+}  // namespace
+
 NmpcController::NmpcController(const NmpcParams& params, const models::VehicleParams& vehicle)
     : params_(params),
-      vehicle_(vehicle),
+      vehicle_(modelled(vehicle, params.model_drag)),
       solver_(std::make_unique<OcpSolver>(params_.ocp, params_.solver, vehicle_)),
       sequencer_(params_.sequencer) {
   ref_ = Reference::hover_at(hold_W_, params_.ocp.N);
@@ -287,8 +298,11 @@ void NmpcController::trajectory_reference(double t_s, const models::State& x) {
   const double t_rel = tau_s_;
   const double off = (tr.state_at(t_rel).segment<3>(kP) - x.segment<3>(kP)).norm();
   // (Re-timed, t_rel stops at the trajectory's end while the vehicle hovers there: the end
-  // counts as over.)
-  if (!sequencer_.complete() && (off > params_.reference.replan_distance_m || t_rel >= tr.duration_s() - 1e-3) &&
+  // counts as over; and so does the clock kEndGraceS past the end, for re-timing may hold
+  // t_rel short of it where the brake leg barely moves: a vehicle that had missed a target
+  // hovered there, off no reference, for 20 s.)
+  const bool over = t_rel >= tr.duration_s() - 1e-3 || t_s - traj_t0_s_ >= tr.duration_s() + kEndGraceS;
+  if (!sequencer_.complete() && (off > params_.reference.replan_distance_m || over) &&
       t_s - traj_t0_s_ >= kMinReplanIntervalS && !plan_future_.valid()) {
     ++replans_;
     plan_why_ = off > params_.reference.replan_distance_m

@@ -855,6 +855,27 @@ TEST(Controller, GivenTrajectoryModeWhenMissionSetThenTheReferenceIsThePlannedTr
   EXPECT_LT((by_clock.reference().x.front() - want).norm(), 1e-9);
 }
 
+// GIVEN a re-timed trajectory whose time is held back by a vehicle that does not follow
+// it WHEN the clock passes the trajectory's end (plus the grace) with the target not
+// reached THEN it is planned again from where the vehicle is (over DDS a vehicle that had
+// missed a target hovered beside the end of the brake leg for 20 s, off no reference).
+TEST(Controller, GivenRetimingHeldShortOfTheEndWhenTheClockPassesItThenItPlansAgain) {
+  const models::VehicleParams vp;
+  NmpcController ctl(uncapped(nmpc_preset("fast")), vp);
+  const models::State x0 = models::hover_state(Eigen::Vector3d(0.0, 0.0, 1.0));
+  ctl.set_mission(one_target_mission(), x0);
+  ctl.update(0.0, x0);
+  ASSERT_TRUE(ctl.planned().ok()) << ctl.planned().reason;
+  const double d = ctl.planned().full.duration_s();
+  ctl.update(d, x0);
+  EXPECT_EQ(ctl.replans(), 0) << "re-timed at its start: not over by its own time, and within the grace";
+  ctl.update(d + 0.6, x0);
+  EXPECT_EQ(ctl.replans(), 1) << "over by the clock";
+  ASSERT_TRUE(ctl.planned().ok()) << ctl.planned().reason;
+  EXPECT_LT((ctl.planned().full.state_at(0.0).segment<3>(kP) - x0.segment<3>(kP)).norm(), 1e-6)
+      << "planned from where the vehicle is";
+}
+
 // GIVEN reference.pass_weight WHEN a target's pass is within the horizon THEN the node
 // nearest it weighs pass_weight times q_position, and every other node once.
 TEST(Controller, GivenPassWeightWhenATargetPassIsInTheHorizonThenThatNodeWeighsMore) {

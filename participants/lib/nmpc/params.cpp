@@ -108,6 +108,17 @@ NmpcParams fast_preset() {
   p.planner.rate_max_rps = 5.0;
   p.reference.certify_follow = true;
   p.reference.certify = true;
+  // At 6-7 m/s the plant's drag (0.25 N/(m/s) on 0.8 kg) is 2 m/s² the paper's model
+  // lacks: over DDS the vehicle ran 0.10 m off its plan at stand 2 of scene 1, and the
+  // monitor's fallback recovered from that to 0.2 m off. Planned, tracked and certified with
+  // the vehicle's drag (vehicle.drag_coeff_N_per_mps; zero, the default, changes nothing).
+  p.model_drag = true;
+  // With the drag modelled the plan brakes as the vehicle does, and so uses the room to the
+  // fence that the unmodelled drag used to leave: at 0.05 m beyond the vehicle radius, scene
+  // 2 drew GEOFENCE vetoes over DDS (the vehicle 0.05 m and 0.2-0.9 m/s off its plan at the
+  // corners). 0.10 m (scene 2 planned 2.53 s; 0.12: 3.16 s, 0.15: 4.08 s, for its last
+  // target is 0.42 m inside the fence and the brake leg must stop inside).
+  p.planner.arena_margin_m = 0.10;
   return p;
 }
 

@@ -283,6 +283,9 @@ struct NmpcParams {
   // CVODE check of the plan every k-th solve (0: never); warn above the bound.
   int validate_every = 0;
   double validation_warn_m = 0.05;  // [m]
+  // Whether the OCP, the planner and the plan's certifier model the vehicle's drag
+  // (vehicle.drag_coeff_N_per_mps); false: the paper's model, without drag.
+  bool model_drag = false;
 
   template <class V>
   void visit(V& v) {
@@ -296,6 +299,7 @@ struct NmpcParams {
     v("planner", planner);
     v("validate_every", validate_every, in_range(0, 1e6));
     v("validation_warn_m", validation_warn_m, greater_than(0.0));
+    v("model_drag", model_drag);
   }
 };
 

@@ -20,12 +20,24 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
 }
 
 // Position box of nodes 1..N: the arena shrunk by the vehicle radius and the margin (x, y),
-// the minimum altitude (never above the start) to the ceiling less the margin (z).
+// the minimum altitude (never above the start) to the ceiling less the margin (z). The
+// margin gives way to a target inside it: that side of the box moves out to the target,
+// never past the arena less the vehicle radius (a target there is still flown, with less
+// room; beyond that it is refused).
 void position_box(const Problem& p, const PlannerParams& pp, const models::VehicleParams& vp, Eigen::Vector3d& lo,
                   Eigen::Vector3d& hi) {
   const double inset = vp.radius_m + pp.arena_margin_m;
   lo = p.arena.min_W + Eigen::Vector3d(inset, inset, 0.0);
   hi = p.arena.max_W - Eigen::Vector3d(inset, inset, pp.arena_margin_m);
+  const Eigen::Vector3d hard_lo = p.arena.min_W + Eigen::Vector3d(vp.radius_m, vp.radius_m, 0.0);
+  const Eigen::Vector3d hard_hi = p.arena.max_W - Eigen::Vector3d(vp.radius_m, vp.radius_m, 0.0);
+  for (const Eigen::Vector3d& t : p.targets_W) {
+    if (!t.allFinite()) continue;
+    for (int i = 0; i < 3; ++i) {
+      if (t[i] < lo[i]) lo[i] = std::max(t[i], hard_lo[i]);
+      if (t[i] > hi[i]) hi[i] = std::min(t[i], hard_hi[i]);
+    }
+  }
   lo.z() = std::max(lo.z(), std::min(pp.min_altitude_m, p.start(2)));
 }
 
@@ -222,7 +234,7 @@ PlanResult check_problem(const Problem& p, const PlannerParams& pp, const models
     const bool outside = (t.array() < lo.array() - tol).any() || (t.array() > hi.array() + tol).any();
     if (!t.allFinite() || outside) {
       why << "target " << i << " at (" << t.x() << ", " << t.y() << ", " << t.z()
-          << ") m is outside the arena less the vehicle radius and margin";
+          << ") m is outside the arena less the vehicle radius";
       r.status = PlanStatus::kTargetOutsideArena;
     } else {
       for (std::size_t j = 0; j < p.obstacles.size(); ++j) {

@@ -191,6 +191,25 @@ TEST(Planner, GivenMissionsThatCannotBeFlown_ThenTheStatusNamesTheTargetAndTheRe
   EXPECT_STREQ(plan_status_text(PlanStatus::kTargetInKeepOut), "target_in_keep_out");
 }
 
+TEST(Planner, GivenATargetInsideTheArenaMargin_ThenTheMarginGivesWayThereAndItIsFlown) {
+  const models::VehicleParams vp;
+  PlannerParams pp;
+  pp.arena_margin_m = 0.10;
+  Problem p;
+  p.start = models::hover_state(Eigen::Vector3d(0, 0, 1));
+  p.arena = world::arena_box({-2.5, -2.5, 0}, {2.5, 2.5, 3});
+  const double x_edge = 2.5 - vp.radius_m;  // the vehicle's disc touches the fence
+  p.targets_W = {Eigen::Vector3d(x_edge - 0.03, 0.5, 1.0)};  // 0.07 m inside the margin
+  const PlanResult r = plan(p, pp, vp);
+  ASSERT_TRUE(r.ok()) << r.reason;
+  double x_max = -1e9;
+  for (const auto& x : r.full.x) x_max = std::max(x_max, x[0]);
+  EXPECT_LE(x_max, x_edge + 1e-6) << "never past the arena less the vehicle radius";
+  EXPECT_GT(x_max, 2.5 - vp.radius_m - pp.arena_margin_m) << "into the margin, to the target";
+  p.targets_W[0].x() = x_edge + pp.pass_tolerance_m + 0.02;
+  EXPECT_EQ(plan(p, pp, vp).status, PlanStatus::kTargetOutsideArena) << "beyond the hard limit (and the tolerance): refused";
+}
+
 TEST(Planner, GivenATrajectory_ThenStatesAndInputsAreSampledBetweenNodes) {
   Trajectory t;
   t.t_s = {0.0, 1.0, 2.0};

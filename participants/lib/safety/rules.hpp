@@ -7,7 +7,8 @@
 //       [ODOM_STALE, ODOM_NONFINITE];
 //   (b) the proposal is fresh and finite and every motor force within the motor limits
 //       [PROPOSAL_STALE, PROPOSAL_NONFINITE, FORCE_LIMIT];
-//   (c) the model (models::rk4_step) started from the odometry (brought forward to now with
+//   (c) the model (models::rk4_step, with the vehicle's modelled drag when its
+//       drag_coeff_N_per_mps is set) started from the odometry (brought forward to now with
 //       the command in force), holding the proposal for rollout_hold_s and then flown by the
 //       fallback (brake to a hover) up to rollout_horizon_s, stays outside
 //       every keep-out cylinder — horizontal distance >= obstacle radius + vehicle radius +

@@ -5,6 +5,8 @@
 
 #include <limits>
 
+#include "models/plant.hpp"
+
 namespace vlrr::safety {
 namespace {
 
@@ -162,6 +164,46 @@ TEST(Rules, GivenPredictedPathThroughAKeepOutWhenEvaluatedThenPathKeepOut) {
   EXPECT_TRUE(f.eval(&path).approved());
   path[2].p_W = Eigen::Vector3d(0.5, 3.0, 1);  // out of the arena
   EXPECT_EQ(f.eval(&path).reasons, kGeofence);
+}
+
+// GIVEN a vehicle at 5 m/s WHEN the monitor rolls out its brake THEN with the vehicle's
+// drag modelled the rollout ends where the plant (same drag; no motor lag or noise) flown
+// by the same fallback ends; with the paper's model (no drag) it stops later than the plant.
+TEST(Rules, GivenTheVehiclesDragWhenTheBrakeIsRolledOutThenItEndsWhereThePlantDoes) {
+  models::PlantParams pp;
+  pp.motor_lag_enabled = false;
+  pp.thrust_noise_enabled = false;
+  SafetyParams p;
+  p.arena.min_m = {-20.0, -20.0, 0.0};
+  p.arena.max_m = {20.0, 20.0, 5.0};
+  models::State x0 = models::hover_state(Eigen::Vector3d(0, 0, 1));
+  x0[kV] = 5.0;
+  const auto ends = [&](const models::VehicleParams& model) {
+    const Rules rules(p, model);
+    std::vector<models::State> traj;
+    double cmin = 0;
+    EXPECT_EQ(rules.check_rollout(x0, models::hover_input(model), &cmin, &traj), 0u);
+    // The same fallback (hold, then the brake) flying the plant.
+    models::Plant plant(pp, kVp, 1);
+    plant.reset(x0);
+    autopilot::Pilot pilot(p.fallback, model);
+    const double dt = p.rollout_dt_s;
+    for (std::size_t k = 0; k + 1 < traj.size(); ++k) {
+      const double t = static_cast<double>(k) * dt;
+      models::Input u = models::hover_input(model);
+      if (t >= p.rollout_hold_s - 1e-9) {
+        if (k == static_cast<std::size_t>(std::lround(p.rollout_hold_s / dt)))
+          pilot.brake(plant.state(), rules.brake_limits(), rules.hold_point_fn());
+        u = pilot.update(t, plant.state());
+      }
+      EXPECT_TRUE(plant.step(u, dt));
+    }
+    return std::make_pair(traj.back()[kP], plant.state()[kP]);
+  };
+  const auto [rolled_d, flown_d] = ends(models::identified_on(kVp, pp));
+  EXPECT_NEAR(rolled_d, flown_d, 0.02) << "the rollout predicts the plant";
+  const auto [rolled_0, flown_0] = ends(kVp);
+  EXPECT_GT(rolled_0 - flown_0, 0.05) << "without drag it predicts a longer stop than the plant makes";
 }
 
 TEST(Rules, GivenPositionInOrNearAKeepOutWhenSafePointAskedThenPushedOutAndInsideTheFence) {
