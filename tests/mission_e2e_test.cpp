@@ -142,11 +142,25 @@ TEST(MissionEndToEnd, GivenSceneOneWhenNmpcFliesThenEveryTargetReachedSafely) {
 TEST(MissionEndToEnd, GivenSceneOneWhenTheFastPresetFliesThenTheMonitorGetsItsTrajectory) {
   const std::string out = out_dir("fast");
   auto args = mission_args(out, "nmpc");
-  args.insert(args.end(), {"--preset", "fast"});
+  args.insert(args.end(), {"--preset", "fast", "--realtime"});
   int code = -1;
   const auto j = run_and_parse(args, &code);
   ASSERT_FALSE(j.is_null());
   EXPECT_EQ(j.value("preset", ""), "fast");
+  // --realtime: each control participant asked for SCHED_FIFO at its priority, and says
+  // whether it got it (root here; a user without CAP_SYS_NICE gets the warning instead).
+  for (const auto& [who, prio] : {std::pair<const char*, int>{"safety_monitor", 30}, {"mocap_ingest", 29},
+                                  {"simulator", 28}, {"nmpc", 20}}) {
+    std::ifstream in(fs::path(out) / "logs" / (std::string(who) + ".log"));
+    const std::string t((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const bool got = t.find("real-time: SCHED_FIFO priority " + std::to_string(prio)) != std::string::npos;
+    const bool not_granted = t.find("real-time priority " + std::to_string(prio) + " not granted") != std::string::npos;
+    EXPECT_TRUE(got != not_granted) << who << ": " << (geteuid() == 0 ? "root" : "not root");
+    if (geteuid() == 0) EXPECT_TRUE(got) << who;
+  }
+  std::ifstream plog(fs::path(out) / "logs" / "perception.log");
+  const std::string ptext((std::istreambuf_iterator<char>(plog)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(ptext.find("real-time"), std::string::npos) << "perception stays on the ordinary scheduler";
   EXPECT_EQ(j.value("targets_total", 0), 3);
   std::ifstream log(fs::path(out) / "logs" / "safety_monitor.log");
   const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());

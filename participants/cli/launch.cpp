@@ -162,6 +162,15 @@ std::vector<std::pair<std::string, std::string>> participant_order(const std::st
           {"perception", "vlrr-perception"}};
 }
 
+int realtime_priority(const std::string& participant) {
+  if (participant == "safety_monitor") return 30;
+  if (participant == "mocap_ingest") return 29;
+  if (participant == "simulator") return 28;
+  if (participant == "px4_bridge") return 27;
+  if (participant == "nmpc" || participant == "autopilot") return 20;
+  return 0;
+}
+
 YAML::Node perception_config() {
   YAML::Node n;
   n["vehicle_radius_m"] = models::VehicleParams{}.radius_m;

@@ -59,6 +59,10 @@ struct MocapLink {
 
 // The participants a scene flight needs, in start order, with their executables.
 std::vector<std::pair<std::string, std::string>> participant_order(const std::string& controller);
+// SCHED_FIFO priority of a participant under --realtime (0: the ordinary scheduler): the
+// safety monitor highest (the gate), then the odometry, the simulated world and the PX4
+// link, then the controller; perception, viz and the bridges stay ordinary.
+int realtime_priority(const std::string& participant);
 // Perception's config (it needs no scene: the photo and camera come in the request).
 YAML::Node perception_config();
 // The config of each of them (keyed by participant name) for `scene`, read from scene_path.

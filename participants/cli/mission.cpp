@@ -111,6 +111,8 @@ void start_participants(const MissionOptions& opt, const Scene& scene, const std
   for (const auto& [name, exe] : order) {
     std::vector<std::string> argv = {bin + "/" + exe, "--qos", qos, "--domain", std::to_string(domain)};
     if (!opt.keystore.empty()) argv.insert(argv.end(), {"--keystore", opt.keystore});
+    if (opt.realtime && launch::realtime_priority(name) > 0)
+      argv.insert(argv.end(), {"--realtime-priority", std::to_string(launch::realtime_priority(name))});
     children.start(name, argv, cfg[name], (fs::path(opt.out_dir) / "config").string(),
                    (fs::path(opt.out_dir) / "logs").string(), opt.extra_config_dir);
   }

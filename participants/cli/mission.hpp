@@ -52,6 +52,7 @@ struct MissionOptions {
   std::string bin_dir;             // participants' executables; empty: this executable's dir
   std::string extra_config_dir;    // optional: <participant>.yaml here is merged into its config
   bool px4 = false;                // fly through vlrr-px4-bridge, the simulator speaking PX4's side
+  bool realtime = false;           // the control participants on SCHED_FIFO (launch::realtime_priority)
 };
 
 struct Sample {  // one ground-truth sample of the flight

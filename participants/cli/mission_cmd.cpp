@@ -44,6 +44,9 @@ void add_mission_commands(CLI::App& app, Context& ctx) {
                   "the monitor's dead-man: this launcher's heartbeat (5 Hz) missing this many seconds holds, "
                   "5 s more lands (0: off)")
       ->check(CLI::NonNegativeNumber);
+  run->add_flag("--realtime", opt->realtime,
+                "the safety monitor, mocap ingest, simulator and controller on SCHED_FIFO (root or CAP_SYS_NICE), "
+                "so a loaded machine (a parallel build) does not delay them");
   run->add_flag("--quiet", [opt](std::int64_t) { opt->progress = false; }, "no progress lines on stderr");
   run->callback([&ctx, opt, json] {
     guarded(ctx, "vlrr mission run", [&] {

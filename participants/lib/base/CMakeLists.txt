@@ -6,4 +6,4 @@ vlrr_add_library(vlrr_base
   DEPS vlrr_idl_text yaml-cpp spdlog::spdlog Threads::Threads)
 
 vlrr_add_test(test_config SOURCES config_test.cpp DEPS vlrr_base)
-vlrr_add_test(test_core SOURCES topics_test.cpp idl_schema_test.cpp ros_msg_test.cpp shutdown_test.cpp clock_test.cpp memory_test.cpp DEPS vlrr_base)
+vlrr_add_test(test_core SOURCES topics_test.cpp idl_schema_test.cpp ros_msg_test.cpp shutdown_test.cpp clock_test.cpp memory_test.cpp process_test.cpp DEPS vlrr_base)

@@ -1,6 +1,7 @@
 #include "participants/lib/base/process.hpp"
 
 #include <fcntl.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
@@ -10,6 +11,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstring>
 #include <chrono>
 #include <fstream>
 #include <iterator>
@@ -134,6 +136,13 @@ int stop_children(const std::vector<ChildProcess*>& children, double grace_s) {
 
 void lower_thread_priority(int by) {
 #ifdef __linux__
+  const int policy = sched_getscheduler(0);
+  if (policy == SCHED_FIFO || policy == SCHED_RR) {
+    sched_param sp{};
+    sp.sched_priority = 1;
+    (void)sched_setscheduler(0, SCHED_FIFO, &sp);
+    return;
+  }
   if (by <= 0) return;
   const auto tid = static_cast<id_t>(::syscall(SYS_gettid));
   errno = 0;
@@ -141,6 +150,19 @@ void lower_thread_priority(int by) {
   if (errno == 0) (void)::setpriority(PRIO_PROCESS, tid, std::min(19, now + by));
 #else
   (void)by;
+#endif
+}
+
+std::string set_realtime_priority(int priority) {
+#ifdef __linux__
+  if (priority < 1 || priority > 98) return "priority " + std::to_string(priority) + " is outside 1..98";
+  sched_param sp{};
+  sp.sched_priority = priority;
+  if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) return std::strerror(errno);
+  return "";
+#else
+  (void)priority;
+  return "real-time scheduling is Linux only";
 #endif
 }
 

@@ -60,7 +60,14 @@ double process_cpu_seconds(pid_t pid);
 
 // Raises the calling thread's nice value by `by` (at most 19): a background worker (the
 // planner, the NMPC's start-up probe) yields the cores to the real-time loops. No-op for
-// by <= 0 or off Linux.
+// by <= 0 or off Linux. A thread that runs real-time (it inherited SCHED_FIFO from a
+// participant started with --realtime-priority) drops to SCHED_FIFO priority 1 instead: below
+// every control loop, still above the machine's ordinary load (a parallel build).
 void lower_thread_priority(int by);
+
+// The calling thread (and the threads it starts from now on, which inherit it) scheduled
+// SCHED_FIFO at `priority` (1..98). "" on success, else why not (e.g. not root and no
+// CAP_SYS_NICE); nothing changes then. Linux only.
+std::string set_realtime_priority(int priority);
 
 }  // namespace vlrr

@@ -22,6 +22,9 @@ void add_common_options(CLI::App& app, CommonOptions& o) {
       ->check(CLI::IsMember({"humble", "iron", "off"}));
   app.add_flag("--use-sim-time", o.use_sim_time,
                "take time from /clock (`vlrr bag play --clock`, `ros2 bag play --clock`) instead of the wall clock");
+  app.add_option("--realtime-priority", o.realtime_priority,
+                 "SCHED_FIFO priority (1-98) for the participant's threads (root or CAP_SYS_NICE); 0: off")
+      ->check(CLI::Range(0, 98));
 }
 
 std::shared_ptr<Clock> make_clock(dds::Participant& participant, const CommonOptions& o, Shutdown& shutdown) {

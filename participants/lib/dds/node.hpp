@@ -27,6 +27,7 @@
 #include "participants/lib/dds/dds.hpp"
 #include "participants/lib/base/log.hpp"
 #include "participants/lib/base/memory.hpp"
+#include "participants/lib/base/process.hpp"
 #include "participants/lib/base/shutdown.hpp"
 
 namespace vlrr {
@@ -41,6 +42,7 @@ struct CommonOptions {
   std::string enclave;        // --enclave: enclave in the keystore; empty: /vlrr/<name>
   std::string ros_graph = "humble";  // --ros-graph: humble | iron | off
   bool use_sim_time = false;  // --use-sim-time: time from /clock (bag replay), as ROS 2's use_sim_time
+  int realtime_priority = 0;  // --realtime-priority: SCHED_FIFO for the process's threads; 0: the ordinary scheduler
 
   dds::QosOptions qos() const {
     dds::QosOptions q;
@@ -107,6 +109,14 @@ int run_participant(int argc, char** argv, const std::string& name, const std::s
     return 0;
   }
   spdlog::info("config in force:\n{}", dump_config(config));
+  if (opts.realtime_priority > 0) {
+    // Before the DDS participant: its threads, and the node's, inherit the policy.
+    const std::string why = set_realtime_priority(opts.realtime_priority);
+    if (why.empty())
+      spdlog::info("real-time: SCHED_FIFO priority {} (background workers at priority 1)", opts.realtime_priority);
+    else
+      spdlog::warn("real-time priority {} not granted ({}): running on the ordinary scheduler", opts.realtime_priority, why);
+  }
   try {
     std::unique_ptr<dds::Discovery> discovery;  // outlives the participant that calls it
     if constexpr (detail::wants_discovery<Node>::value) discovery = std::make_unique<dds::Discovery>();
