@@ -119,6 +119,12 @@ NmpcParams fast_preset() {
   // corners). 0.10 m (scene 2 planned 2.53 s; 0.12: 3.16 s, 0.15: 4.08 s, for its last
   // target is 0.42 m inside the fence and the brake leg must stop inside).
   p.planner.arena_margin_m = 0.10;
+  // 20 RK4 intervals per leg, not 40: the same planned times (scene 1 2.237 s against 2.242,
+  // scene 2 2.517 against 2.515) in about two thirds of the solve. Over DDS (16 flights) the
+  // first plan is flown 430-840 ms after the MissionPlan instead of 780-1750 ms, scene 1 in
+  // 2.68-2.93 s, 0 vetoes. (Before the drag was modelled the coarser plan drew the stand-2
+  // near misses in 6 of 8 flights.)
+  p.planner.nodes_per_leg = 20;
   return p;
 }
 
