@@ -110,7 +110,9 @@ void expect_flown(const nlohmann::json& j, const std::string& out) {
 TEST(MissionEndToEnd, GivenSceneOneWhenNmpcFliesThenEveryTargetReachedSafely) {
   const std::string out = out_dir("nmpc");
   int code = -1;
-  const auto j = run_and_parse(mission_args(out, "nmpc"), &code);
+  auto args = mission_args(out, "nmpc");
+  args.insert(args.end(), {"--preset", "paper"});  // the seed's formulation, against its lockstep flight
+  const auto j = run_and_parse(args, &code);
   EXPECT_EQ(code, 0);
   for (const char* k : {"scene", "controller", "perception_s", "flight_s", "total_s", "targets_reached", "targets_total",
                         "min_clearance_m", "collisions", "vetoes"})
@@ -135,18 +137,19 @@ TEST(MissionEndToEnd, GivenSceneOneWhenNmpcFliesThenEveryTargetReachedSafely) {
   std::printf("[mission] scene1 nmpc paper: DDS %.2f s, lockstep %.2f s\n", dds, lock);
 }
 
-// GIVEN scene 1 WHEN the fast preset flies it over DDS THEN the NMPC's trajectory reaches
-// the monitor on /vlrr/nmpc/trajectory (its log names it, and follows it: follow_plan is
-// on) and nothing collides. Whether every target is reached in time is not asserted here:
-// over DDS the fast preset depends on this VM's speed, which varies 1.5x (issue 18's note).
+// GIVEN scene 1 WHEN the fast preset (the default) flies it over DDS, its control
+// participants real-time THEN every target is reached without a collision, and the NMPC's
+// trajectory reaches the monitor on /vlrr/nmpc/trajectory (its log names it, and follows it:
+// follow_plan is on).
 TEST(MissionEndToEnd, GivenSceneOneWhenTheFastPresetFliesThenTheMonitorGetsItsTrajectory) {
   const std::string out = out_dir("fast");
   auto args = mission_args(out, "nmpc");
-  args.insert(args.end(), {"--preset", "fast", "--realtime"});
+  args.insert(args.end(), {"--realtime"});  // no --preset: fast is the default
   int code = -1;
   const auto j = run_and_parse(args, &code);
   ASSERT_FALSE(j.is_null());
   EXPECT_EQ(j.value("preset", ""), "fast");
+  expect_flown(j, out);
   // --realtime: each control participant asked for SCHED_FIFO at its priority, and says
   // whether it got it (root here; a user without CAP_SYS_NICE gets the warning instead).
   for (const auto& [who, prio] : {std::pair<const char*, int>{"safety_monitor", 30}, {"mocap_ingest", 29},

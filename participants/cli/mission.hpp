@@ -33,9 +33,10 @@ struct MissionOptions {
   std::string image_path;          // photo to use; empty: render the scene
   std::string command;             // operator's sentence; empty: the scene's
   std::string controller = "nmpc";  // nmpc | autopilot
-  // NMPC preset (paper | default). `paper` by default over DDS: `default` is the faster in
-  // lockstep but not yet robust to the real-time loop's latency (see the README).
-  std::string preset = "paper";
+  // NMPC preset (fast | paper | default). `fast` (the planner's time-optimal trajectory,
+  // tracked and certified) by default since stop 30: over DDS 36 of 36 flights of scenes 1
+  // and 2 with 0 vetoes; `paper` is the seed's formulation, to compare against (README).
+  std::string preset = "fast";
   std::string out_dir = "mission_out";
   std::string qos_file;            // participant profile; empty: qos/local.xml of the source tree
   int domain = -1;                 // -1: $ROS_DOMAIN_ID or 0

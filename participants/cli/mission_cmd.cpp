@@ -20,7 +20,8 @@ void add_mission_commands(CLI::App& app, Context& ctx) {
   run->add_option("--command", opt->command, "the operator's sentence (default: the scene's)");
   run->add_option("--controller", opt->controller, "nmpc | autopilot")->check(CLI::IsMember({"nmpc", "autopilot"}));
   run->add_option("--preset", opt->preset,
-                  "NMPC preset: paper (default here) | default | fast (experimental over DDS, see README)")
+                  "NMPC preset: fast (the default: time-optimal trajectory, tracked and certified) | paper (the seed's "
+                  "point-to-point formulation) | default")
       ->check(CLI::IsMember({"paper", "default", "fast"}));
   run->add_option("--out", opt->out_dir, "folder for photo, detection, plots, CSV, logs, configs, result.json");
   run->add_option("--qos", opt->qos_file, "participant profile XML (default qos/local.xml)");
