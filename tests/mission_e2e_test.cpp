@@ -174,6 +174,23 @@ TEST(MissionEndToEnd, GivenSceneOneWhenTheFastPresetFliesThenTheMonitorGetsItsTr
   fs::remove_all(out);
 }
 
+// GIVEN the vehicle's drag identified 30 % low or high (the controller and the monitor told
+// 0.7x or 1.3x the plant's) WHEN the fast preset flies scene 1 in lockstep THEN every target
+// is reached without a collision or a keep-out entry (measured: 2.29 / 2.26 s, 0 vetoes).
+TEST(BenchMission, GivenTheDragIdentifiedThirtyPercentOffThenSceneOneStillFliesClean) {
+  for (const char* scale : {"0.7", "1.3"}) {
+    Process bench({"vlrr", "bench", "mission", "--scene", testing::source_dir() + "/scenes/scene1.yaml", "--controllers",
+                   "nmpc-fast", "--no-limit", "--drag-scale", scale, "--json"});
+    ASSERT_TRUE(bench.wait(120.0));
+    ASSERT_EQ(bench.exit_code(), 0) << bench.err();
+    const auto row = nlohmann::json::parse(bench.out()).at("rows").at(0);
+    EXPECT_NEAR(row.value("drag_scale", 0.0), std::stod(scale), 1e-12);
+    EXPECT_TRUE(row.value("completed", false)) << scale;
+    EXPECT_EQ(row.value("collisions", -1), 0) << scale;
+    EXPECT_EQ(row.value("keep_out_entries", -1), 0) << scale;
+  }
+}
+
 // GIVEN scene files WHEN `vlrr plan` plans them THEN the limit, the JSON keys, and clear
 // errors for a mission that cannot be flown (exit 1) and for a bad scene file (exit 2).
 TEST(PlanCommand, GivenScenesWhenPlannedThenLimitJsonAndClearErrors) {

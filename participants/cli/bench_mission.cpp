@@ -45,7 +45,8 @@ double physical_limit_s(const Scene& scene) {
 nlohmann::json fly(const Scene& scene, const std::string& name, const Options& o, std::uint64_t fault_seed) {
   safety::GatedOptions go;
   // The controllers and the monitor know the vehicle as identified (its drag); the plant is the truth.
-  const models::VehicleParams vp = models::identified_on(models::VehicleParams{}, go.plant);
+  models::VehicleParams vp = models::identified_on(models::VehicleParams{}, go.plant);
+  for (double& d : vp.drag_coeff_N_per_mps) d *= o.drag_scale;
   auto ctl = make_controller(name, vp);
   const control::Mission mission = nmpc::mission_from_scene(scene);
   safety::SafetyParams sp;
@@ -58,6 +59,7 @@ nlohmann::json fly(const Scene& scene, const std::string& name, const Options& o
   r["scene"] = scene.name;
   r["controller"] = name;
   r["faults"] = o.faults;
+  r["drag_scale"] = o.drag_scale;
   r["fault_seed"] = fault_seed;
   r["perception_s"] = 0.0;
   r["completed"] = g.completed;
@@ -175,6 +177,8 @@ std::string table(const nlohmann::json& j) {
   o << "\nsummary (acceptance 0.15 m; plant with drag, motor lag, noise; safety monitor in the loop";
   if (!j["rows"].empty() && j["rows"][0].value("faults", "none") != "none")
     o << "; faults " << j["rows"][0]["faults"].get<std::string>();
+  if (!j["rows"].empty() && j["rows"][0].value("drag_scale", 1.0) != 1.0)
+    o << "; the drag told to the controllers x" << j["rows"][0]["drag_scale"].get<double>();
   o << ")\n";
   std::snprintf(buf, sizeof buf, "%-11s %7s %8s %10s %10s %5s %5s %7s %9s %9s\n", "controller", "flights", "success",
                 "mean_s", "clearance", "coll", "keep", "vetoes", "ratio_ap", "ratio_lim");
@@ -205,6 +209,9 @@ void add_bench_mission_command(CLI::App* bench, Context& ctx) {
   cmd->add_option("--scene", o->scenes, "scene files (default: the paper's scenes 1 and 2)");
   cmd->add_option("--random", o->random, "plus this many random scenes");
   cmd->add_option("--seed", o->seed, "seed of the random scenes and the plant noise");
+  cmd->add_option("--drag-scale", o->drag_scale,
+                  "the drag the controllers and the monitor are told, x the plant's (1: exact; 0.7, 1.3: identified 30 % off)")
+      ->check(CLI::Range(0.0, 5.0));
   cmd->add_option("--timeout", o->timeout_s, "per flight [s]");
   cmd->add_option("--faults", o->faults, "none, or loaded: the late odometry, slow answers and stalls of a loaded machine")
       ->check(CLI::IsMember({"none", "loaded"}));

@@ -29,6 +29,9 @@ struct Options {
   std::string faults = "none";      // none | loaded (safety::loaded_machine_faults)
   int repeats = 1;                  // flights per scene and controller, fault seeds seed, seed+1, ...
   bool limit = true;                // each scene's physical limit (the planner) and the ratios to it
+  // The drag the controllers and the monitor are told, as a multiple of the plant's (1: the
+  // exact identification; 0.7 / 1.3: a lab's identification 30 % off).
+  double drag_scale = 1.0;
 };
 
 // Throws ConfigError for a bad scene file or an unknown controller name.

@@ -125,6 +125,11 @@ NmpcParams fast_preset() {
   // 2.68-2.93 s, 0 vetoes. (Before the drag was modelled the coarser plan drew the stand-2
   // near misses in 6 of 8 flights.)
   p.planner.nodes_per_leg = 20;
+  // The start: Ipopt tol 1e-4 instead of 1e-6 (the full solve 374 -> 239 ms on scene 1,
+  // 446 -> 275 ms on scene 2, the planned times 3 ms longer). (A point-mass warm start of 6
+  // intervals per leg instead of 10 halves the point mass's 165 ms, but led random seed 67's
+  // full solve to a slower optimum, 2.55 s against 1.96, and its flight to a timeout.)
+  p.planner.tol = 1e-4;
   return p;
 }
 
