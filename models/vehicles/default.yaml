@@ -10,3 +10,4 @@ vehicle:
   motor_force_max_N: 5.886                # [N] per motor, 3·m·g/4
   radius_m: 0.26                          # [m] for clearance and collision checks
   gravity_mps2: 9.81                      # [m/s²] along -z (world frame is z up)
+  drag_coeff_N_per_mps: [0.0, 0.0, 0.0]  # [N/(m/s)] linear drag, world x, y, z, as identified (0: the paper's model, no drag)
