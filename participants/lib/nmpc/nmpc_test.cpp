@@ -59,12 +59,15 @@ struct DerivCase {
   std::string preset;
   std::string initial_state;  // bounds | equality
   std::string hessian;        // exact | gauss_newton
+  bool drag = false;          // the vehicle's drag modelled (the fast preset's model_drag)
 };
 
-void PrintTo(const DerivCase& c, std::ostream* os) { *os << c.preset << "/" << c.initial_state << "/" << c.hessian; }
+void PrintTo(const DerivCase& c, std::ostream* os) {
+  *os << c.preset << "/" << c.initial_state << "/" << c.hessian << (c.drag ? "/drag" : "");
+}
 
 std::string case_name(const testing::TestParamInfo<DerivCase>& info) {
-  return info.param.preset + "_" + info.param.initial_state + "_" + info.param.hessian;
+  return info.param.preset + "_" + info.param.initial_state + "_" + info.param.hessian + (info.param.drag ? "_drag" : "");
 }
 
 class NlpDerivatives : public testing::TestWithParam<DerivCase> {
@@ -76,6 +79,15 @@ class NlpDerivatives : public testing::TestWithParam<DerivCase> {
     params_.solver.hessian = c.hessian;
     // A terminal cost in every case, so that the terminal Hessian block is not all zero.
     if (params_.ocp.terminal_factor == 0.0) params_.ocp.terminal_factor = 1.5;
+    // ... and an obstacle penalty (the fast preset has none: its keep-outs are hard rows).
+    if (params_.ocp.obstacle_gain == 0.0) params_.ocp.obstacle_gain = 2.0;
+    if (c.drag) vehicle_.drag_coeff_N_per_mps = {0.25, 0.25, 0.35};
+    // Another vehicle's NLP first, on this thread: one whose motors give no torque has fewer
+    // Jacobian entries (the rates do not depend on the forces), and its sparsity must not be
+    // the one this NLP is given (the model's pattern is cached per thread).
+    models::VehicleParams no_torque = vehicle_;
+    no_torque.l_x_m = no_torque.l_y_m = no_torque.k_t_m = 0.0;
+    OcpSolver(params_.ocp, params_.solver, no_torque).nlp();
     solver_ = std::make_unique<OcpSolver>(params_.ocp, params_.solver, vehicle_);
     OcpWorld world;
     // Two obstacles near the random nodes below: penalty and keep-out rows both matter.
@@ -316,7 +328,8 @@ TEST_P(NlpDerivatives, GivenRandomPointAndMultipliersWhenHessianEvaluatedThenMat
 INSTANTIATE_TEST_SUITE_P(Presets, NlpDerivatives,
                          testing::Values(DerivCase{"paper", "bounds", "exact"}, DerivCase{"default", "bounds", "exact"},
                                          DerivCase{"paper", "equality", "exact"},
-                                         DerivCase{"default", "bounds", "gauss_newton"}),
+                                         DerivCase{"default", "bounds", "gauss_newton"},
+                                         DerivCase{"fast", "bounds", "exact", true}),
                          case_name);
 
 // GIVEN each preset WHEN made real-time (the DDS node) THEN it plans on a worker and no solve

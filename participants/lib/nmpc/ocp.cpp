@@ -55,7 +55,15 @@ const ModelPattern& model_pattern(const models::VehicleParams& vp, double dt) {
   static thread_local ModelPattern pattern;
   static thread_local bool done = false;
   static thread_local double done_dt = -1.0;
-  if (done && done_dt == dt) return pattern;
+  // Every vehicle parameter the model's entries depend on: a zero (k_t, a drag, equal
+  // inertias) can make an entry vanish at the probes, so a pattern is kept for one vehicle.
+  using Key = std::array<double, 11>;
+  const Key key{vp.mass_kg, vp.inertia_kgm2[0], vp.inertia_kgm2[1], vp.inertia_kgm2[2], vp.l_x_m, vp.l_y_m,
+                vp.k_t_m, vp.drag_coeff_N_per_mps[0], vp.drag_coeff_N_per_mps[1], vp.drag_coeff_N_per_mps[2],
+                vp.gravity_mps2};
+  static thread_local Key done_key{};
+  if (done && done_dt == dt && done_key == key) return pattern;
+  done_key = key;
   pattern = ModelPattern{};
   std::mt19937_64 rng(12345);
   std::uniform_real_distribution<double> uni(-1.0, 1.0);
