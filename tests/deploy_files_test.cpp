@@ -65,6 +65,24 @@ TEST(DeployFiles, InterfaceAllowListWritten) {
 }
 
 // Each bad file: the error names the key (and the line).
+// GIVEN a deployment naming the fast preset (vlrr mission run's default) THEN it loads with
+// it (its participants get it as vlrr mission run gives it); an unknown preset is refused naming the key.
+TEST(DeployFiles, GivenTheFastPresetThenTheDeploymentLoadsIt) {
+  const std::string dir = "/tmp/vlrr_deploy_fast_" + std::to_string(getpid());
+  fs::create_directories(dir);
+  const std::string path = dir + "/fast.yaml";
+  std::ofstream(path) << "profile: " << src("qos/lab_unicast.xml") << "\npreset: fast\nhosts:\n  a: {address: 10.0.0.1}\n";
+  EXPECT_EQ(deploy::load_deployment(path).preset, "fast");
+  std::ofstream(path) << "profile: " << src("qos/lab_unicast.xml") << "\npreset: quick\nhosts:\n  a: {address: 10.0.0.1}\n";
+  try {
+    deploy::load_deployment(path);
+    ADD_FAILURE() << "preset quick loaded";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("preset"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
 TEST(DeployFiles, BadDeploymentsNameTheKey) {
   const std::string dir = "/tmp/vlrr_deploy_bad_" + std::to_string(getpid());
   fs::create_directories(dir);

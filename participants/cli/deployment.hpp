@@ -77,7 +77,7 @@ struct Deployment {
     v("discovery_server", discovery_server);
     v("mocap_port", mocap_port, in_range(1, 65535));
     v("scene", scene);
-    v("preset", preset, one_of({"paper", "default"}));
+    v("preset", preset, one_of({"paper", "default", "fast"}));
   }
 
   // The host of that name; ConfigError listing the hosts when there is none.
