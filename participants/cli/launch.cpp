@@ -198,12 +198,9 @@ std::map<std::string, YAML::Node> participant_configs(const Scene& scene, const 
   cfg["safety_monitor"]["safety"]["arena"] = YAML::Clone(arena);
   // The simulated vehicle as a lab would have identified it: the plant's drag, for the
   // controller (whose preset says whether it models it) and the monitor's rollout.
-  const models::VehicleParams identified = models::identified_on(models::VehicleParams{}, models::PlantParams{});
-  for (const std::string& who : {controller, std::string("safety_monitor")}) {
-    YAML::Node d(YAML::NodeType::Sequence);
-    for (double c : identified.drag_coeff_N_per_mps) d.push_back(c);
-    cfg[who]["vehicle"]["drag_coeff_N_per_mps"] = d;
-  }
+  const std::array<double, 3> d = models::identified_on(models::VehicleParams{}, models::PlantParams{}).drag_coeff_N_per_mps;
+  for (const std::string& who : {controller, std::string("safety_monitor")})
+    cfg[who]["vehicle"]["drag_coeff_N_per_mps"] = seq3(d[0], d[1], d[2]);
   return cfg;
 }
 

@@ -34,8 +34,6 @@ constexpr double kRelaxedPassToleranceM = 0.10;
 // holds its time back (a vehicle hovering beside the end of the brake leg).
 constexpr double kEndGraceS = 0.5;
 
-// The calling thread's nice value raised by `by` (Linux: per thread); best effort.
-
 // The plan; when the solver finds none, once more with the targets' tolerance widened to
 // relaxed_pass_tolerance_m (a tight tolerance makes some missions unsolvable in time).
 static planner::PlanResult plan_with_fallback(const planner::Problem& p, const planner::PlannerParams& pp,
@@ -49,13 +47,11 @@ static planner::PlanResult plan_with_fallback(const planner::Problem& p, const p
   return second.ok() ? second : r;
 }
 
-namespace {
 // The vehicle as the controller models it: without drag unless model_drag.
-models::VehicleParams modelled(models::VehicleParams vp, bool model_drag) {
+static models::VehicleParams modelled(models::VehicleParams vp, bool model_drag) {
   if (!model_drag) vp.drag_coeff_N_per_mps = {0.0, 0.0, 0.0};
   return vp;
 }
-}  // namespace
 
 NmpcController::NmpcController(const NmpcParams& params, const models::VehicleParams& vehicle)
     : params_(params),
